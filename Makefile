@@ -1,0 +1,45 @@
+# Weaver: the two commands that matter are `make demo` and `make test`.
+JOBS ?= $(shell nproc)
+WEAVER := build/release/apps/weaver/weaver
+
+.PHONY: all setup build build-dev demo test test-unit test-sim bench format tidy clean
+
+all: build
+
+setup:
+	@scripts/setup
+
+build: setup
+	@cmake --preset release > /dev/null
+	@cmake --build --preset release -j $(JOBS)
+
+build-dev: setup
+	@cmake --preset dev > /dev/null
+	@cmake --build --preset dev -j $(JOBS)
+
+# The main job. See README for what it runs at this stage of the project.
+demo: build
+	@scripts/demo $(WEAVER)
+
+# The whole suite (unit, simulation and command-line tests) in the warnings-as-errors build.
+test: build-dev
+	@ctest --preset dev -j $(JOBS)
+
+test-unit: build-dev
+	@ctest --preset dev -j $(JOBS) -L unit
+
+test-sim: build-dev
+	@ctest --preset dev -j $(JOBS) -L 'sim|cli'
+
+bench: build
+	@build/release/bench/weaver_bench
+	@$(WEAVER) bench
+
+format:
+	@git ls-files '*.h' '*.cc' | xargs clang-format -i
+
+tidy: build-dev
+	@git ls-files 'src/*.cc' | xargs clang-tidy -p build/dev --quiet
+
+clean:
+	@rm -rf build

@@ -1,0 +1,12 @@
+# One Google Benchmark binary; each module contributes <module>_bench.cc when it exists.
+set(_bench_sources bench_main.cc)
+set(_bench_libs)
+foreach(module kinematics gait control stack perception sim)
+  if(TARGET weaver_${module} AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}_bench.cc")
+    list(APPEND _bench_sources ${module}_bench.cc)
+    list(APPEND _bench_libs weaver::${module})
+  endif()
+endforeach()
+add_executable(weaver_bench ${_bench_sources})
+target_compile_definitions(weaver_bench PRIVATE WEAVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(weaver_bench PRIVATE ${_bench_libs} benchmark::benchmark)

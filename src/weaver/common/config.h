@@ -1,0 +1,198 @@
+#pragma once
+/// Strict configuration loading and printing driven by one field list per struct.
+///
+/// A config struct lists its fields once, in a member template:
+///
+///   struct ImpedanceConfig {
+///     double omega0 = 0.89;  ///< Natural frequency [rad/s].
+///     template <class V> void VisitFields(V& v) {
+///       v.Field("omega0", omega0, {"rad/s", {0.01, 100.0}, "natural frequency of (10)"});
+///     }
+///   };
+///
+/// The same list drives `ConfigReader` (strict YAML loading: unknown key, missing key, wrong
+/// type and out-of-range value are all reported with their key path and value) and
+/// `ConfigWriter` (commented YAML that loads back to the same values). A struct may add
+///   void Check(ConfigProblems& problems) const;
+/// for constraints between fields.
+
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace weaver {
+
+/// Inclusive range of allowed values of a numeric field.
+struct Range {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+};
+
+/// What a field means: unit (SI, "-" if dimensionless), allowed range and a one-line doc.
+struct FieldInfo {
+  const char* unit = "-";
+  Range range = {};
+  const char* doc = "";
+};
+
+/// Every problem found in one configuration source, each naming key path and value.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string source, std::vector<std::string> problems);
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& problems() const { return problems_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> problems_;
+};
+
+/// Collects problems found by cross-field checks (`Check`), prefixed with the section path.
+class ConfigProblems {
+ public:
+  ConfigProblems(std::vector<std::string>* sink, std::string path)
+      : sink_(sink), path_(std::move(path)) {}
+  /// Records "path.key: message".
+  void Add(const std::string& key, const std::string& message) const;
+
+ private:
+  std::vector<std::string>* sink_;
+  std::string path_;
+};
+
+namespace config_internal {
+struct ReaderState;
+template <class T>
+concept HasCheck = requires(const T& t, ConfigProblems& p) { t.Check(p); };
+}  // namespace config_internal
+
+/// Visitor that reads fields from one YAML mapping; see the file comment.
+class ConfigReader {
+ public:
+  /// Parses `text`; a syntax error is recorded as a problem. `source` names the file.
+  static ConfigReader Parse(const std::string& text, const std::string& source);
+  ~ConfigReader();
+  ConfigReader(ConfigReader&&) noexcept;
+  ConfigReader& operator=(ConfigReader&&) noexcept;
+
+  void Field(const char* key, double& value, const FieldInfo& info);
+  void Field(const char* key, int& value, const FieldInfo& info);
+  void Field(const char* key, bool& value, const FieldInfo& info);
+  void Field(const char* key, std::string& value, const FieldInfo& info);
+  void Field(const char* key, std::vector<double>& value, const FieldInfo& info);
+  template <std::size_t N>
+  void Field(const char* key, std::array<double, N>& value, const FieldInfo& info) {
+    ReadFixed(key, value.data(), N, info);
+  }
+  /// Enumeration stored as one of `names` (index = enumerator value).
+  template <class E, std::size_t N>
+  void Enum(const char* key, E& value, const std::array<const char*, N>& names, const char* doc) {
+    int index = static_cast<int>(value);
+    ReadEnum(key, index, names.data(), N, doc);
+    value = static_cast<E>(index);
+  }
+  template <class S>
+  void Section(const char* key, S& section, const char* /*doc*/) {
+    ConfigReader child = Child(key);
+    if (!child.ok()) return;
+    section.VisitFields(child);
+    child.FinishSection();
+    if constexpr (config_internal::HasCheck<S>) {
+      ConfigProblems problems = child.problems();
+      section.Check(problems);
+    }
+  }
+  /// Reads the root struct, reporting unknown top-level keys.
+  template <class S>
+  void Root(S& root) {
+    if (!ok()) return;
+    root.VisitFields(*this);
+    FinishSection();
+    if constexpr (config_internal::HasCheck<S>) {
+      ConfigProblems problems = this->problems();
+      root.Check(problems);
+    }
+  }
+  /// Throws ConfigError if any problem was found.
+  void ThrowIfProblems() const;
+
+ private:
+  explicit ConfigReader(std::unique_ptr<config_internal::ReaderState> state);
+  bool ok() const;
+  ConfigReader Child(const char* key);
+  ConfigProblems problems();
+  void FinishSection();
+  void ReadFixed(const char* key, double* values, std::size_t n, const FieldInfo& info);
+  void ReadEnum(const char* key, int& index, const char* const* names, std::size_t n,
+                const char* doc);
+
+  std::unique_ptr<config_internal::ReaderState> state_;
+};
+
+/// Visitor that prints fields as commented YAML (loads back with ConfigReader).
+class ConfigWriter {
+ public:
+  void Field(const char* key, const double& value, const FieldInfo& info);
+  void Field(const char* key, const int& value, const FieldInfo& info);
+  void Field(const char* key, const bool& value, const FieldInfo& info);
+  void Field(const char* key, const std::string& value, const FieldInfo& info);
+  void Field(const char* key, const std::vector<double>& value, const FieldInfo& info);
+  template <std::size_t N>
+  void Field(const char* key, const std::array<double, N>& value, const FieldInfo& info) {
+    WriteSequence(key, value.data(), N, info);
+  }
+  template <class E, std::size_t N>
+  void Enum(const char* key, const E& value, const std::array<const char*, N>& names,
+            const char* doc) {
+    WriteEnum(key, static_cast<int>(value), names.data(), N, doc);
+  }
+  template <class S>
+  void Section(const char* key, const S& section, const char* doc) {
+    BeginSection(key, doc);
+    const_cast<S&>(section).VisitFields(*this);
+    --depth_;
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  void BeginSection(const char* key, const char* doc);
+  void WriteSequence(const char* key, const double* values, std::size_t n, const FieldInfo& info);
+  void WriteEnum(const char* key, int index, const char* const* names, std::size_t n,
+                 const char* doc);
+  void WriteLine(const char* key, const std::string& value, const FieldInfo& info);
+
+  std::string text_;
+  int depth_ = 0;
+};
+
+/// Parses YAML text into a config struct; throws ConfigError listing every problem.
+template <class T>
+T LoadConfigText(const std::string& text, const std::string& source) {
+  T config{};
+  ConfigReader reader = ConfigReader::Parse(text, source);
+  reader.Root(config);
+  reader.ThrowIfProblems();
+  return config;
+}
+
+/// Reads a YAML file into a config struct; an unreadable file is a ConfigError too.
+std::string ReadConfigFileText(const std::string& path);
+template <class T>
+T LoadConfigFile(const std::string& path) {
+  return LoadConfigText<T>(ReadConfigFileText(path), path);
+}
+
+/// Prints a config struct as commented YAML.
+template <class T>
+std::string ConfigToYaml(const T& config, const std::string& header = "") {
+  ConfigWriter writer;
+  const_cast<T&>(config).VisitFields(writer);
+  return header + writer.text();
+}
+
+}  // namespace weaver

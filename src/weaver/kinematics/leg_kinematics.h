@@ -1,0 +1,81 @@
+#pragma once
+/// Kinematics of Weaver's five-joint leg (paper sec 3.2): forward kinematics, the 6x5
+/// Jacobian J_e, the static wrench map (1) and its dual twist map, manipulability (2) and
+/// force/velocity ellipsoids, closed-form inverse kinematics for a foot position plus the
+/// orientation angles (delta, beta), and the orientation that aligns the force ellipsoid with
+/// gravity. Joint conventions: see LegGeometry in weaver/model/robot_model.h.
+///
+/// All functions are allocation-free and never throw.
+
+#include "weaver/common/types.h"
+#include "weaver/model/robot_model.h"
+
+namespace weaver {
+
+/// Foot orientation angles of the IK (sec 3.2):
+///   beta  = rotation of the leg plane about the coxa link (equals the coxa_t joint angle),
+///   delta = pitch of the tarsus link within the leg plane, measured downwards from the coxa
+///           link direction (equals q_femur + q_tibia + q_tarsus).
+/// delta = pi/2, beta = 0 points the tarsus straight down on flat ground.
+struct FootOrientation {
+  double delta = kPi / 2;  ///< [rad]
+  double beta = 0.0;       ///< [rad]
+};
+
+/// Foot tip pose X_LF in the leg frame (x_F along the tarsus towards the tip).
+Pose3 ForwardKinematics(const LegGeometry& leg, const Vec5& q);
+
+/// Foot tip position p_LF in the leg frame.
+Vec3 FootPosition(const LegGeometry& leg, const Vec5& q);
+
+/// Geometric Jacobian J_e in L: rows [v_LF; omega_LF], columns joints coxa..tarsus.
+Mat65 FootJacobian(const LegGeometry& leg, const Vec5& q);
+
+/// Joint torques from a foot wrench [f; m] (N, N m) in L: tau = J_e^T w.
+Vec5 TorquesFromWrench(const Mat65& J, const Vec6& wrench);
+
+/// Equation (1): foot wrench from joint torques. J_e^T is 5x6, so (J_e^T)^-1 is read as the
+/// Moore-Penrose pseudo-inverse J_e (J_e^T J_e)^-1: the minimum-norm wrench that produces tau
+/// (exact: TorquesFromWrench(J, WrenchFromTorques(J, tau)) == tau when J has full rank).
+Vec6 WrenchFromTorques(const Mat65& J, const Vec5& tau);
+
+/// Foot force [N] in L from joint torques for a point contact (m_e = 0): least-squares solution
+/// of tau = J_v^T f. This is what the impedance controller and Algorithm 1 use.
+Vec3 FootForceFromTorques(const Mat65& J, const Vec5& tau);
+
+/// Foot twist [v; omega] in L from joint rates: J_e qdot.
+Vec6 TwistFromJointRates(const Mat65& J, const Vec5& qdot);
+
+/// Velocity and force ellipsoids of the linear part J_v (3x5) of the Jacobian.
+struct Manipulability {
+  double volume = 0.0;                 ///< Equation (2): 4/3 pi sigma1 sigma2 sigma3 [m^3/s^3]
+  Vec3 singular_values = Vec3::Zero();  ///< sigma_1 >= sigma_2 >= sigma_3 of J_v
+  Mat3 axes = Mat3::Identity();         ///< columns: principal directions (left singular vectors)
+  /// Direction (unit, in L) in which the leg generates force most easily: the velocity
+  /// ellipsoid's shortest axis (sigma_3), the force ellipsoid's longest.
+  Vec3 strongest_force_axis() const { return axes.col(2); }
+};
+Manipulability ComputeManipulability(const Mat65& J);
+
+enum class IkStatus {
+  kReached,     ///< exact solution within joint limits
+  kClamped,     ///< solution existed but joints were clamped to their limits
+  kOutOfReach,  ///< target not reachable; the nearest reachable pose was returned
+};
+
+/// Result of SolveLegIk. `q` is always finite and within limits.
+struct IkResult {
+  Vec5 q = Vec5::Zero();
+  IkStatus status = IkStatus::kReached;
+};
+
+/// Closed-form IK: joint angles placing the foot tip at p_LF with orientation `orientation`.
+/// Uses the knee-up branch (tibia joint >= 0). Never throws.
+IkResult SolveLegIk(const LegGeometry& leg, const Vec3& p_LF, const FootOrientation& orientation);
+
+/// The (delta, beta) for which the strongest force axis at foot position p_LF is best aligned
+/// with `gravity_L` (any nonzero vector, in L). Used by the inclination controller (sec 4.2.3).
+FootOrientation AlignForceEllipsoid(const LegGeometry& leg, const Vec3& p_LF,
+                                    const Vec3& gravity_L);
+
+}  // namespace weaver

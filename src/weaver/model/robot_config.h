@@ -1,0 +1,144 @@
+#pragma once
+/// Robot description parameters (Table 1 of the paper plus documented choices).
+
+#include <array>
+
+#include "weaver/common/config.h"
+
+namespace weaver {
+
+/// Dynamixel servo constants (../shared/notes/simulation.md: ROBOTIS e-manual and a public
+/// system identification). Torques and speeds at the output shaft.
+struct ServoConfig {
+  double mass = 0.135;               ///< [kg]
+  double stall_torque = 6.0;         ///< at supply_voltage [N m]
+  double stall_current = 4.1;        ///< at supply_voltage [A]
+  double no_load_speed = 6.597;      ///< at supply_voltage [rad/s]
+  double supply_voltage = 12.0;      ///< rated voltage of the figures above [V]
+  double winding_resistance = 3.95;  ///< [ohm]
+  double torque_constant = 1.62;     ///< k_t referred to the output [N m/A]; k_C of sec 3.1
+  double armature = 0.012;           ///< reflected rotor inertia [kg m^2]
+  double coulomb_friction = 0.090;   ///< [N m]
+  double viscous_friction = 0.0117;  ///< [N m s/rad]
+  double position_gain = 150.0;      ///< servo stiffness kp [N m/rad] (PID P term)
+  double damping = 1.5;              ///< servo damping [N m s/rad] (PID D term + back-EMF)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("mass", mass, {"kg", {0.01, 2.0}, "servo mass"});
+    v.Field("stall_torque", stall_torque, {"N m", {0.1, 100.0}, "stall torque at supply_voltage"});
+    v.Field("stall_current", stall_current, {"A", {0.1, 50.0}, "stall current at supply_voltage"});
+    v.Field("no_load_speed", no_load_speed, {"rad/s", {0.1, 100.0}, "no-load speed"});
+    v.Field("supply_voltage", supply_voltage, {"V", {1.0, 48.0}, "rated voltage of these figures"});
+    v.Field("winding_resistance", winding_resistance, {"ohm", {0.01, 100.0}, "motor winding resistance"});
+    v.Field("torque_constant", torque_constant, {"N m/A", {0.01, 100.0}, "k_t at the output (k_C, sec 3.1)"});
+    v.Field("armature", armature, {"kg m^2", {0.0, 1.0}, "reflected rotor inertia"});
+    v.Field("coulomb_friction", coulomb_friction, {"N m", {0.0, 10.0}, "Coulomb friction"});
+    v.Field("viscous_friction", viscous_friction, {"N m s/rad", {0.0, 10.0}, "viscous friction"});
+    v.Field("position_gain", position_gain, {"N m/rad", {1.0, 2000.0}, "servo position stiffness kp"});
+    v.Field("damping", damping, {"N m s/rad", {0.0, 100.0}, "servo damping"});
+  }
+};
+
+/// Limits of one joint [rad].
+struct JointLimitConfig {
+  double min = -1.0;
+  double max = 1.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("min", min, {"rad", {-3.15, 3.15}, "lower limit"});
+    v.Field("max", max, {"rad", {-3.15, 3.15}, "upper limit"});
+  }
+  void Check(ConfigProblems& problems) const {
+    if (min >= max) problems.Add("min", "must be below max");
+  }
+};
+
+/// Geometry and mass of one leg (the same for all six legs). Weaver's link lengths are not
+/// published; these are chosen so that Table 1 holds (docs/paper_to_code.md).
+struct LegConfig {
+  double coxa_length = 0.045;    ///< coxa axis to coxa_t axis [m]
+  double coxa_t_length = 0.0;    ///< coxa_t axis to femur axis [m]
+  double femur_length = 0.115;   ///< [m]
+  double tibia_length = 0.115;   ///< [m]
+  double tarsus_length = 0.17;   ///< tarsus axis to foot tip [m]
+  double foot_radius = 0.012;    ///< rubber foot sphere [m]
+  std::array<double, 5> link_masses = {0.20, 0.19, 0.16, 0.16, 0.06};  ///< coxa..tarsus [kg]
+  JointLimitConfig coxa_limits{-1.0, 1.0};
+  JointLimitConfig coxa_t_limits{-0.8, 0.8};
+  JointLimitConfig femur_limits{-1.57, 1.45};
+  JointLimitConfig tibia_limits{-0.2, 2.6};
+  JointLimitConfig tarsus_limits{-2.3, 2.3};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("coxa_length", coxa_length, {"m", {0.0, 0.5}, "coxa axis to coxa_t axis (chosen)"});
+    v.Field("coxa_t_length", coxa_t_length, {"m", {0.0, 0.5}, "coxa_t axis to femur axis (chosen)"});
+    v.Field("femur_length", femur_length, {"m", {0.01, 0.5}, "femur link (chosen)"});
+    v.Field("tibia_length", tibia_length, {"m", {0.01, 0.5}, "tibia link (chosen)"});
+    v.Field("tarsus_length", tarsus_length, {"m", {0.01, 0.5}, "tarsus axis to foot tip (chosen)"});
+    v.Field("foot_radius", foot_radius, {"m", {0.001, 0.05}, "foot sphere radius"});
+    v.Field("link_masses", link_masses, {"kg", {0.0, 2.0}, "coxa, coxa_t, femur, tibia, tarsus link incl. the servo it carries"});
+    v.Section("coxa_limits", coxa_limits, "coxa joint (about z_L)");
+    v.Section("coxa_t_limits", coxa_t_limits, "coxa_t joint (about the coxa link, = beta)");
+    v.Section("femur_limits", femur_limits, "femur joint (positive pitches the link down)");
+    v.Section("tibia_limits", tibia_limits, "tibia joint");
+    v.Section("tarsus_limits", tarsus_limits, "tarsus joint");
+  }
+};
+
+/// Where the legs attach to the body. Left legs as given, right legs mirrored in the x-z plane.
+struct MountConfig {
+  std::array<double, 2> front_xy = {0.147, 0.075};  ///< LF coxa axis in B [m]
+  double front_yaw = 0.7854;                        ///< LF leg-frame yaw in B [rad]
+  double middle_y = 0.085;                          ///< LM coxa axis y in B [m] (x = 0)
+  std::array<double, 2> rear_xy = {-0.147, 0.075};  ///< LR coxa axis in B [m]
+  double rear_yaw = 2.3562;                         ///< LR leg-frame yaw in B [rad]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("front_xy", front_xy, {"m", {-1.0, 1.0}, "left-front coxa axis position in B"});
+    v.Field("front_yaw", front_yaw, {"rad", {-3.15, 3.15}, "left-front leg frame yaw in B"});
+    v.Field("middle_y", middle_y, {"m", {0.0, 1.0}, "left-middle coxa axis y in B"});
+    v.Field("rear_xy", rear_xy, {"m", {-1.0, 1.0}, "left-rear coxa axis position in B"});
+    v.Field("rear_yaw", rear_yaw, {"rad", {-3.15, 3.15}, "left-rear leg frame yaw in B"});
+  }
+};
+
+/// Nominal standing posture: every foot at this distance from its coxa axis along x_L and
+/// this depth below the body frame origin.
+struct StanceConfig {
+  double radial_distance = 0.23;  ///< [m]
+  double height = 0.22;           ///< body origin above the foot tips [m]
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("radial_distance", radial_distance, {"m", {0.05, 0.6}, "nominal foot distance from coxa axis along x_L"});
+    v.Field("height", height, {"m", {0.05, 0.5}, "nominal body origin height above the feet"});
+  }
+};
+
+/// Complete robot description (paper Table 1 and sec 3).
+struct RobotConfig {
+  double body_mass = 4.68;                          ///< frame, PCs, cameras, coxa servos [kg]
+  double battery_mass = 1.0;                        ///< Table 1: 10.3 kg with, 9.3 kg without [kg]
+  std::array<double, 3> body_size = {0.36, 0.17, 0.04};  ///< body box [m]
+  LegConfig leg;
+  MountConfig mounts;
+  StanceConfig stance;
+  ServoConfig mx64;
+  ServoConfig mx106{0.165, 8.4, 5.2, 4.712, 12.0, 2.96, 2.19, 0.0266, 0.090, 0.0117, 150.0, 1.5};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("body_mass", body_mass, {"kg", {0.1, 100.0}, "body without legs and battery"});
+    v.Field("battery_mass", battery_mass, {"kg", {0.0, 10.0}, "7-cell LiPo (Table 1)"});
+    v.Field("body_size", body_size, {"m", {0.01, 2.0}, "body box length, width, thickness"});
+    v.Section("leg", leg, "one leg, the same for all six (link lengths chosen, see docs)");
+    v.Section("mounts", mounts, "leg attachment on the body");
+    v.Section("stance", stance, "nominal standing posture");
+    v.Section("mx64", mx64, "Dynamixel MX-64: coxa, tibia, tarsus (Table 1)");
+    v.Section("mx106", mx106, "Dynamixel MX-106: coxa_t, femur (Table 1)");
+  }
+};
+
+}  // namespace weaver
