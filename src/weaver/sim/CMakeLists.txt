@@ -1,0 +1,18 @@
+# Two parts, each owning its own .cmake fragment that appends to these lists:
+#   robot.cmake   (MJCF generation, servos, sensors, power, world stepping)
+#   terrain.cmake (scenario files, terrain heightfields, grass, camera rendering)
+set(SIM_SOURCES)
+set(SIM_TEST_SOURCES)
+set(SIM_PRIVATE_DEPS)
+include(${CMAKE_CURRENT_SOURCE_DIR}/robot.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/terrain.cmake OPTIONAL)
+if(SIM_SOURCES)
+  weaver_add_module(sim
+    SOURCES ${SIM_SOURCES}
+    PUBLIC_DEPS weaver::kinematics
+    PRIVATE_DEPS mujoco::mujoco yaml-cpp ${SIM_PRIVATE_DEPS})
+  weaver_add_test(sim_test
+    SOURCES ${SIM_TEST_SOURCES}
+    DEPS weaver::sim mujoco::mujoco
+    LABELS sim)
+endif()
