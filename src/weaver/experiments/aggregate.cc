@@ -1,0 +1,166 @@
+#include "weaver/experiments/aggregate.h"
+
+#include <cmath>
+#include <algorithm>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "weaver/experiments/metrics.h"
+
+namespace weaver::experiments {
+
+using nlohmann::json;
+
+namespace {
+
+json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+/// Runs of one mode that finished the course.
+std::vector<const RunSummary*> FinishedRuns(const std::vector<RunRecord>& runs,
+                                            const std::string& mode) {
+  std::vector<const RunSummary*> out;
+  for (const auto& r : runs) {
+    if (r.mode == mode && r.summary && r.summary->finished()) out.push_back(&*r.summary);
+  }
+  return out;
+}
+
+const SegmentMetrics* FindSegment(const RunSummary& s, const std::string& name) {
+  for (const auto& m : s.segments) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> SegmentNames(const std::vector<RunRecord>& runs) {
+  std::vector<std::string> names;
+  for (const auto& r : runs) {
+    if (!r.summary) continue;
+    for (const auto& m : r.summary->segments) {
+      if (std::find(names.begin(), names.end(), m.name) == names.end()) names.push_back(m.name);
+    }
+  }
+  return names;
+}
+
+struct SegmentStats {
+  MeanStd cot, var_roll, var_pitch;
+};
+
+SegmentStats StatsOf(const std::vector<const RunSummary*>& runs, const std::string& name) {
+  std::vector<double> cot, vr, vp;
+  for (const RunSummary* s : runs) {
+    const SegmentMetrics* m = FindSegment(*s, name);
+    if (m == nullptr || !m->visited) continue;
+    cot.push_back(m->cot_mean);
+    vr.push_back(m->var_roll);
+    vp.push_back(m->var_pitch);
+  }
+  return {ComputeMeanStd(cot), ComputeMeanStd(vr), ComputeMeanStd(vp)};
+}
+
+}  // namespace
+
+std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
+                                const std::string& baseline,
+                                const std::vector<std::string>& modes,
+                                const std::vector<RunRecord>& runs) {
+  const std::vector<std::string> segment_names = SegmentNames(runs);
+  json j;
+  j["scenario"] = scenario;
+  j["runs"] = runs_per_mode;
+  j["baseline"] = baseline;
+  j["modes"] = modes;
+
+  json sets = json::object();
+  std::map<std::string, std::map<std::string, SegmentStats>> stats;
+  for (const auto& mode : modes) {
+    const auto finished = FinishedRuns(runs, mode);
+    std::vector<double> cots, velocities;
+    for (const RunSummary* s : finished) {
+      cots.push_back(s->cot_mean);
+      velocities.push_back(s->velocity_mean);
+    }
+    const MeanStd cot = ComputeMeanStd(cots);
+    int attempted = 0, fell = 0, failed = 0;
+    for (const auto& r : runs) {
+      if (r.mode != mode) continue;
+      ++attempted;
+      if (!r.summary || r.summary->outcome == RunOutcome::kFailed) ++failed;
+      if (r.summary && r.summary->fell()) ++fell;
+    }
+    json set;
+    set["cot_mean"] = Num(cot.mean);
+    set["cot_std"] = Num(cot.std);
+    set["velocity_mean"] = Num(ComputeMeanStd(velocities).mean);
+    set["finished"] = static_cast<int>(finished.size());
+    set["attempted"] = attempted;
+    set["fell"] = fell;
+    set["failed"] = failed;
+    json segs = json::object();
+    for (const auto& name : segment_names) {
+      const SegmentStats st = StatsOf(finished, name);
+      stats[mode][name] = st;
+      segs[name] = {{"cot_mean", Num(st.cot.mean)},
+                    {"cot_std", Num(st.cot.std)},
+                    {"var_roll", Num(st.var_roll.mean)},
+                    {"var_pitch", Num(st.var_pitch.mean)}};
+    }
+    set["segments"] = segs;
+    sets[mode] = set;
+  }
+  j["sets"] = sets;
+
+  // Reductions against the baseline; S by (24) computed per run against the baseline's mean
+  // variance and then averaged over runs (Appendix B: "the mean of the 15 runs").
+  json reductions = json::object();
+  const bool have_baseline = sets.contains(baseline);
+  for (const auto& mode : modes) {
+    if (mode == baseline || !have_baseline) continue;
+    json red;
+    red["cot_pct"] = Num(PercentReduction(sets[mode]["cot_mean"].is_null()
+                                              ? std::nan("")
+                                              : sets[mode]["cot_mean"].get<double>(),
+                                          sets[baseline]["cot_mean"].is_null()
+                                              ? std::nan("")
+                                              : sets[baseline]["cot_mean"].get<double>()));
+    json segs = json::object();
+    const auto finished = FinishedRuns(runs, mode);
+    for (const auto& name : segment_names) {
+      const SegmentStats& base = stats[baseline][name];
+      const SegmentStats& own = stats[mode][name];
+      std::vector<double> s_roll, s_pitch;
+      for (const RunSummary* s : finished) {
+        const SegmentMetrics* m = FindSegment(*s, name);
+        if (m == nullptr || !m->visited) continue;
+        s_roll.push_back(PercentReductionOfVariance(m->var_roll, base.var_roll.mean));
+        s_pitch.push_back(PercentReductionOfVariance(m->var_pitch, base.var_pitch.mean));
+      }
+      segs[name] = {{"cot_pct", Num(PercentReduction(own.cot.mean, base.cot.mean))},
+                    {"s_roll", Num(ComputeMeanStd(s_roll).mean)},
+                    {"s_pitch", Num(ComputeMeanStd(s_pitch).mean)}};
+    }
+    red["segments"] = segs;
+    reductions[mode] = red;
+  }
+  j["reductions"] = reductions;
+
+  json list = json::array();
+  for (const auto& r : runs) {
+    json e = {{"mode", r.mode}, {"seed", r.seed}, {"dir", r.dir}};
+    if (r.summary) {
+      e["outcome"] = OutcomeName(r.summary->outcome);
+      e["cot_mean"] = Num(r.summary->cot_mean);
+      e["distance_m"] = Num(r.summary->distance_m);
+      e["message"] = r.summary->message;
+    } else {
+      e["outcome"] = "failed";
+      e["message"] = r.error;
+    }
+    list.push_back(e);
+  }
+  j["run_list"] = list;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace weaver::experiments

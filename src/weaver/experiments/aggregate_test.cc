@@ -1,0 +1,83 @@
+#include "weaver/experiments/aggregate.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace weaver::experiments {
+namespace {
+
+RunSummary MakeRun(const std::string& mode, int seed, double cot, double var_roll,
+                   RunOutcome outcome = RunOutcome::kFinished) {
+  RunSummary s;
+  s.scenario = "testbed";
+  s.mode = mode;
+  s.seed = seed;
+  s.outcome = outcome;
+  s.cot_mean = cot;
+  SegmentMetrics a;
+  a.name = "A";
+  a.visited = true;
+  a.cot_mean = cot;
+  a.var_roll = var_roll;
+  a.var_pitch = 2 * var_roll;
+  s.segments.push_back(a);
+  return s;
+}
+
+TEST(AggregateTest, ReductionsAgainstBaselineFollowEquation24) {
+  std::vector<RunRecord> runs = {
+      {"non-adaptive", 1, "d1", MakeRun("non-adaptive", 1, 50.0, 0.004), ""},
+      {"non-adaptive", 2, "d2", MakeRun("non-adaptive", 2, 54.0, 0.004), ""},
+      {"exteroceptive", 1, "d3", MakeRun("exteroceptive", 1, 36.0, 0.001), ""},
+      {"exteroceptive", 2, "d4", MakeRun("exteroceptive", 2, 37.0, 0.003), ""},
+  };
+  const auto j = nlohmann::json::parse(
+      AggregateExperiment("testbed", 2, "non-adaptive", {"non-adaptive", "exteroceptive"}, runs));
+  EXPECT_DOUBLE_EQ(j["sets"]["non-adaptive"]["cot_mean"].get<double>(), 52.0);
+  EXPECT_NEAR(j["sets"]["non-adaptive"]["cot_std"].get<double>(), std::sqrt(8.0), 1e-12);
+  EXPECT_NEAR(j["reductions"]["exteroceptive"]["cot_pct"].get<double>(),
+              100.0 * (1.0 - 36.5 / 52.0), 1e-9);
+  // S per run against the baseline mean variance 0.004: 75 % and 25 %, mean 50 %.
+  EXPECT_NEAR(j["reductions"]["exteroceptive"]["segments"]["A"]["s_roll"].get<double>(), 50.0,
+              1e-9);
+  EXPECT_NEAR(j["reductions"]["exteroceptive"]["segments"]["A"]["s_pitch"].get<double>(), 50.0,
+              1e-9);
+  EXPECT_FALSE(j["reductions"].contains("non-adaptive"));
+}
+
+TEST(AggregateTest, FailedAndFallenRunsAreListedButNotAveraged) {
+  std::vector<RunRecord> runs = {
+      {"combined", 1, "d1", MakeRun("combined", 1, 40.0, 0.002), ""},
+      {"combined", 2, "d2", MakeRun("combined", 2, 90.0, 0.02, RunOutcome::kFell), ""},
+      {"combined", 3, "d3", std::nullopt, "run crashed (signal 11)"},
+  };
+  const auto j =
+      nlohmann::json::parse(AggregateExperiment("grass", 3, "exteroceptive", {"combined"}, runs));
+  EXPECT_DOUBLE_EQ(j["sets"]["combined"]["cot_mean"].get<double>(), 40.0);
+  EXPECT_EQ(j["sets"]["combined"]["finished"].get<int>(), 1);
+  EXPECT_EQ(j["sets"]["combined"]["fell"].get<int>(), 1);
+  EXPECT_EQ(j["sets"]["combined"]["failed"].get<int>(), 1);
+  ASSERT_EQ(j["run_list"].size(), 3u);
+  EXPECT_EQ(j["run_list"][2]["outcome"], "failed");
+  EXPECT_EQ(j["run_list"][2]["message"], "run crashed (signal 11)");
+}
+
+TEST(AggregateTest, SummaryJsonRoundTrip) {
+  RunSummary s = MakeRun("proprioceptive", 7, 43.0, 0.001, RunOutcome::kFell);
+  s.message = "tilt 1.2 rad > 0.8 rad";
+  s.faults = {{"ik_clamped", 3}};
+  s.approximations = {"odometry: ground-truth pose"};
+  const RunSummary back = RunSummaryFromJson(ToJson(s));
+  EXPECT_EQ(back.mode, "proprioceptive");
+  EXPECT_EQ(back.seed, 7);
+  EXPECT_TRUE(back.fell());
+  EXPECT_EQ(back.message, s.message);
+  ASSERT_EQ(back.segments.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.segments[0].var_pitch, 0.002);
+  EXPECT_EQ(back.faults.at(0).second, 3);
+  EXPECT_EQ(ToJson(back), ToJson(s));
+}
+
+}  // namespace
+}  // namespace weaver::experiments

@@ -1,0 +1,71 @@
+#pragma once
+/// Performance criteria of the paper's experiments (sec 5.4): averaged cost of transport (23)
+/// per segment, variance of roll and pitch, and the percentage reduction of variance (24).
+
+#include <string>
+#include <vector>
+
+namespace weaver::experiments {
+
+/// One sample of a run, at the logging rate.
+struct MetricSample {
+  double t = 0.0;             ///< [s]
+  double x = 0.0;             ///< ground-truth body x in W [m] (along the course)
+  double y = 0.0;             ///< [m]
+  double power = 0.0;         ///< U*I at the battery [W]
+  double roll = 0.0;          ///< body roll [rad]
+  double pitch = 0.0;         ///< body pitch [rad]
+  double r_e = 0.0, h_e = 0.0, r_p = 0.0, h_p = 0.0;  ///< perception outputs
+  double c_virt = 0.0;        ///< [N/m]
+  double f_stride = 0.0;      ///< [Hz]
+  double h_stride = 0.0;      ///< [m]
+};
+
+/// Segment of the course by ground-truth x.
+struct SegmentSpan {
+  std::string name;
+  double x_begin = 0.0;
+  double x_end = 0.0;
+};
+
+/// Per-segment results of one run (DESIGN.md summary.json `segments`).
+struct SegmentMetrics {
+  std::string name;
+  bool visited = false;      ///< the robot spent time in the segment
+  bool crossed = false;      ///< it entered at x_begin and left at x_end
+  double time_s = 0.0;       ///< time spent in the segment [s]
+  double distance_m = 0.0;   ///< net progress along x inside the segment [m]
+  double cot_mean = 0.0;     ///< (23): mean(U I) / (m g dx/dt); NaN if no progress
+  double var_roll = 0.0;     ///< variance of roll [rad^2]
+  double var_pitch = 0.0;    ///< variance of pitch [rad^2]
+  double r_e_mean = 0.0, h_e_mean = 0.0, r_p_mean = 0.0, h_p_mean = 0.0;
+  double c_virt_mean = 0.0, f_stride_mean = 0.0, h_stride_mean = 0.0;
+};
+
+/// Averaged cost of transport (23) over samples: (1/n sum P_i) / (m g dx/dt). Returns NaN when
+/// the robot made no forward progress.
+double AveragedCot(const std::vector<MetricSample>& samples, double mass);
+
+/// Splits a run's samples into segments by x and computes each segment's metrics.
+std::vector<SegmentMetrics> ComputeSegmentMetrics(const std::vector<MetricSample>& samples,
+                                                  const std::vector<SegmentSpan>& segments,
+                                                  double mass);
+
+/// Population variance (1/n) of values; 0 for fewer than two values.
+double Variance(const std::vector<double>& values);
+
+/// (24): S = 100 (1 - Var_adaptive / Var_non-adaptive) [%].
+double PercentReductionOfVariance(double var_adaptive, double var_baseline);
+
+/// CoT reduction against a baseline [%]: 100 (1 - CoT / CoT_baseline).
+double PercentReduction(double value, double baseline);
+
+/// Mean and sample standard deviation of the finite values; count of finite values.
+struct MeanStd {
+  double mean = 0.0;
+  double std = 0.0;
+  int count = 0;
+};
+MeanStd ComputeMeanStd(const std::vector<double>& values);
+
+}  // namespace weaver::experiments

@@ -1,0 +1,72 @@
+#include "weaver/experiments/metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "weaver/common/types.h"
+
+namespace weaver::experiments {
+namespace {
+
+// Synthetic run: constant speed v along x, constant power, roll a sine of known variance.
+std::vector<MetricSample> SyntheticRun(double v, double power, double roll_amp, double t_end) {
+  std::vector<MetricSample> samples;
+  for (double t = 0.0; t <= t_end + 1e-9; t += 0.05) {
+    MetricSample s;
+    s.t = t;
+    s.x = v * t;
+    s.power = power;
+    s.roll = roll_amp * std::sin(2 * kPi * t);
+    s.pitch = 0.01;
+    s.c_virt = 1000.0 + 100.0 * t;
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+TEST(MetricsTest, AveragedCotMatchesEquation23) {
+  const auto run = SyntheticRun(0.2, 150.0, 0.0, 10.0);
+  // (23): 150 W / (10.3 kg * 9.81 * 0.2 m/s).
+  EXPECT_NEAR(AveragedCot(run, 10.3), 150.0 / (10.3 * kGravity * 0.2), 1e-9);
+}
+
+TEST(MetricsTest, CotIsNaNWithoutProgress) {
+  auto run = SyntheticRun(0.0, 150.0, 0.0, 5.0);
+  EXPECT_TRUE(std::isnan(AveragedCot(run, 10.3)));
+}
+
+TEST(MetricsTest, SegmentsSplitByPositionWithVarianceOfSine) {
+  // 0.2 m/s for 20 s covers x in [0, 4]: two segments of 2 m.
+  const auto run = SyntheticRun(0.2, 100.0, 0.1, 20.0);
+  const auto segs = ComputeSegmentMetrics(run, {{"A", 0.0, 2.0}, {"B", 2.0, 4.0}, {"C", 4.0, 6.0}},
+                                          10.0);
+  ASSERT_EQ(segs.size(), 3u);
+  EXPECT_TRUE(segs[0].visited);
+  EXPECT_TRUE(segs[0].crossed);
+  EXPECT_NEAR(segs[0].cot_mean, 100.0 / (10.0 * kGravity * 0.2), 1e-6);
+  // Variance of a*sin over whole periods = a^2/2 (10 s = 10 periods, sampled finely).
+  EXPECT_NEAR(segs[0].var_roll, 0.1 * 0.1 / 2, 2e-4);
+  EXPECT_NEAR(segs[0].var_pitch, 0.0, 1e-15);
+  EXPECT_NEAR(segs[0].c_virt_mean, 1000.0 + 100.0 * 5.0, 5.0);
+  EXPECT_FALSE(segs[2].visited);
+  EXPECT_TRUE(std::isnan(segs[2].cot_mean));
+}
+
+TEST(MetricsTest, ReductionOfVarianceEquation24) {
+  EXPECT_DOUBLE_EQ(PercentReductionOfVariance(0.5, 2.0), 75.0);
+  EXPECT_DOUBLE_EQ(PercentReductionOfVariance(4.0, 2.0), -100.0);
+  EXPECT_TRUE(std::isnan(PercentReductionOfVariance(1.0, 0.0)));
+  EXPECT_NEAR(PercentReduction(36.43, 51.74), 29.59, 0.01);  // the paper's figure
+  EXPECT_NEAR(PercentReduction(43.00, 51.74), 16.89, 0.01);
+}
+
+TEST(MetricsTest, MeanStdIgnoresNonFinite) {
+  const MeanStd m = ComputeMeanStd({1.0, 2.0, 3.0, std::nan("")});
+  EXPECT_EQ(m.count, 3);
+  EXPECT_DOUBLE_EQ(m.mean, 2.0);
+  EXPECT_DOUBLE_EQ(m.std, 1.0);
+}
+
+}  // namespace
+}  // namespace weaver::experiments

@@ -1,0 +1,63 @@
+#pragma once
+/// Terrain of a course, as data the world builder and the sensors consume.
+/// Generated from a Scenario by BuildTerrain (terrain.cc). World frame W: x along the course
+/// (segments laid end to end from x = 0), z up, the course centred on y = 0.
+
+#include <string>
+#include <vector>
+
+#include "weaver/common/types.h"
+
+namespace weaver::sim {
+
+/// Regular height grid covering the course and a margin around it.
+struct Heightfield {
+  int rows = 0;          ///< samples along y
+  int cols = 0;          ///< samples along x
+  double x_min = 0.0;    ///< world x of column 0 [m]
+  double y_min = 0.0;    ///< world y of row 0 [m]
+  double spacing = 0.01; ///< grid spacing [m]
+  std::vector<double> heights;  ///< row-major, rows*cols, world z [m]
+  /// Height [m] at a world point by bilinear interpolation (clamped at the borders).
+  double HeightAt(double x, double y) const;
+  double MinHeight() const;
+  double MaxHeight() const;
+};
+
+/// Grass over part of the course: seen by cameras, not stood on, resists leg motion.
+struct GrassPatch {
+  double x_begin = 0.0;  ///< [m]
+  double x_end = 0.0;    ///< [m]
+  double height = 0.0;   ///< blade height above the ground [m]
+  double density = 0.0;  ///< blades per m^2
+  double drag = 0.0;     ///< viscous drag on a leg link moving through grass [N s/m]
+};
+
+/// Ground truth of one segment for evaluation.
+struct SegmentInfo {
+  std::string name;
+  std::string type;        ///< flat | slope | blocks | rough
+  double x_begin = 0.0;    ///< [m]
+  double x_end = 0.0;      ///< [m]
+  double max_height = 0.0; ///< maximum height difference of the relief [m]
+  double roughness = 0.0;  ///< RMS deviation of the heights from their best-fit plane [m]
+  double friction = 1.0;   ///< sliding friction coefficient of the surface
+  bool has_grass = false;
+};
+
+/// A whole course.
+struct Terrain {
+  std::string name;
+  double width = 0.91;  ///< course width [m]
+  Heightfield hfield;
+  std::vector<GrassPatch> grass;
+  std::vector<SegmentInfo> segments;
+  std::vector<Vec2> waypoints;  ///< [m] in W
+  double length() const { return segments.empty() ? 0.0 : segments.back().x_end; }
+  /// Index of the segment containing world x, or -1 outside the course.
+  int SegmentAt(double x) const;
+  /// Grass patch containing world x, or nullptr.
+  const GrassPatch* GrassAt(double x) const;
+};
+
+}  // namespace weaver::sim
