@@ -1,9 +1,9 @@
 weaver_add_module(experiments
-  SOURCES metrics.cc run_summary.cc aggregate.cc
+  SOURCES metrics.cc run_summary.cc aggregate.cc timeseries.cc report.cc
   PUBLIC_DEPS weaver::common
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 weaver_add_test(experiments_test
-  SOURCES metrics_test.cc aggregate_test.cc
+  SOURCES metrics_test.cc aggregate_test.cc report_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)

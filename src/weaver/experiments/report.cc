@@ -1,0 +1,379 @@
+#include "weaver/experiments/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "weaver/common/angles.h"
+
+namespace weaver::experiments {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const std::vector<std::string> kColors = {"#222222", "#1f77b4", "#d62728", "#2ca02c",
+                                          "#9467bd", "#ff7f0e"};
+
+std::string Fmt(double v, int digits = 2) {
+  if (!std::isfinite(v)) return "&ndash;";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+/// Per-run, per-bin accumulation of a quantity along x.
+template <class PerBin>
+BinnedSeries Bin(const std::vector<const Timeseries*>& runs, double x_end, double bin,
+                 PerBin per_bin) {
+  const int n = std::max(1, static_cast<int>(std::ceil(x_end / bin)));
+  std::vector<std::vector<double>> values(static_cast<std::size_t>(n));
+  for (const Timeseries* ts : runs) {
+    const auto& x = ts->Column("x");
+    for (int b = 0; b < n; ++b) {
+      const double lo = b * bin, hi = lo + bin;
+      std::size_t first = x.size(), last = 0;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        if (x[i] >= lo && x[i] < hi) {
+          first = std::min(first, i);
+          last = std::max(last, i);
+        }
+      }
+      if (first >= x.size() || last <= first) continue;
+      const double v = per_bin(*ts, first, last);
+      if (std::isfinite(v)) values[static_cast<std::size_t>(b)].push_back(v);
+    }
+  }
+  BinnedSeries out;
+  for (int b = 0; b < n; ++b) {
+    out.x.push_back((b + 0.5) * bin);
+    const MeanStd m = ComputeMeanStd(values[static_cast<std::size_t>(b)]);
+    out.mean.push_back(m.count ? m.mean : kNaN);
+    out.std.push_back(m.count ? m.std : kNaN);
+  }
+  return out;
+}
+
+struct Series {
+  std::string name;
+  std::string color;
+  BinnedSeries data;
+  bool band = false;
+  std::string dash;
+};
+
+/// A line chart along the course with optional one-sigma bands and segment boundaries.
+std::string LineChart(const std::string& title, const std::string& y_label,
+                      const std::vector<Series>& series, const std::vector<SegmentSpan>& segs,
+                      double x_end) {
+  const double W = 860, H = 260, L = 60, R = 20, T = 30, B = 40;
+  double y_max = 0.0;
+  for (const auto& s : series) {
+    for (std::size_t i = 0; i < s.data.mean.size(); ++i) {
+      const double v = s.data.mean[i] + (s.band && std::isfinite(s.data.std[i]) ? s.data.std[i] : 0);
+      if (std::isfinite(v)) y_max = std::max(y_max, v);
+    }
+  }
+  y_max = y_max > 0 ? y_max * 1.1 : 1.0;
+  auto px = [&](double x) { return L + (W - L - R) * x / x_end; };
+  auto py = [&](double y) { return H - B - (H - T - B) * y / y_max; };
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) +
+                    "' height='" + Fmt(H, 0) + "' font-family='sans-serif' font-size='11'>";
+  svg += "<text x='" + Fmt(W / 2, 0) + "' y='16' text-anchor='middle' font-size='13'>" +
+         Escape(title) + "</text>";
+  for (const auto& s : segs) {
+    svg += "<line x1='" + Fmt(px(s.x_begin), 1) + "' y1='" + Fmt(T, 0) + "' x2='" +
+           Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) + "' stroke='#bbb' stroke-dasharray='3,3'/>";
+    svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T + 12, 0) +
+           "' text-anchor='middle' fill='#777'>" + Escape(s.name) + "</text>";
+  }
+  // Axes and ticks.
+  svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(H - B, 0) + "' x2='" + Fmt(W - R, 0) +
+         "' y2='" + Fmt(H - B, 0) + "' stroke='black'/>";
+  svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(T, 0) + "' x2='" + Fmt(L, 0) + "' y2='" +
+         Fmt(H - B, 0) + "' stroke='black'/>";
+  for (int i = 0; i <= 5; ++i) {
+    const double y = y_max * i / 5;
+    svg += "<text x='" + Fmt(L - 5, 0) + "' y='" + Fmt(py(y) + 4, 1) + "' text-anchor='end'>" +
+           Fmt(y, y_max < 10 ? 2 : 0) + "</text>";
+  }
+  for (double x = 0; x <= x_end + 1e-9; x += 1.0) {
+    svg += "<text x='" + Fmt(px(x), 1) + "' y='" + Fmt(H - B + 14, 0) +
+           "' text-anchor='middle'>" + Fmt(x, 0) + "</text>";
+  }
+  svg += "<text x='" + Fmt(W / 2, 0) + "' y='" + Fmt(H - 6, 0) +
+         "' text-anchor='middle'>x along the course [m]</text>";
+  svg += "<text x='14' y='" + Fmt(H / 2, 0) + "' transform='rotate(-90 14 " + Fmt(H / 2, 0) +
+         ")' text-anchor='middle'>" + Escape(y_label) + "</text>";
+  int legend = 0;
+  for (const auto& s : series) {
+    const auto& d = s.data;
+    if (s.band) {
+      std::string upper, lower;
+      for (std::size_t i = 0; i < d.x.size(); ++i) {
+        if (!std::isfinite(d.mean[i]) || !std::isfinite(d.std[i])) continue;
+        upper += Fmt(px(d.x[i]), 1) + "," + Fmt(py(d.mean[i] + d.std[i]), 1) + " ";
+      }
+      for (std::size_t k = d.x.size(); k-- > 0;) {
+        if (!std::isfinite(d.mean[k]) || !std::isfinite(d.std[k])) continue;
+        lower += Fmt(px(d.x[k]), 1) + "," + Fmt(py(std::max(0.0, d.mean[k] - d.std[k])), 1) + " ";
+      }
+      svg += "<polygon points='" + upper + lower + "' fill='" + s.color +
+             "' fill-opacity='0.18' stroke='none'/>";
+    }
+    std::string path;
+    bool pen_down = false;
+    for (std::size_t i = 0; i < d.x.size(); ++i) {
+      if (!std::isfinite(d.mean[i])) {
+        pen_down = false;
+        continue;
+      }
+      path += (pen_down ? "L" : "M") + Fmt(px(d.x[i]), 1) + "," + Fmt(py(d.mean[i]), 1) + " ";
+      pen_down = true;
+    }
+    svg += "<path d='" + path + "' fill='none' stroke='" + s.color + "' stroke-width='1.6'" +
+           (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+    const double lx = W - R - 190, ly = T + 14 + 14 * legend++;
+    svg += "<line x1='" + Fmt(lx, 0) + "' y1='" + Fmt(ly - 4, 0) + "' x2='" + Fmt(lx + 20, 0) +
+           "' y2='" + Fmt(ly - 4, 0) + "' stroke='" + s.color + "' stroke-width='2'" +
+           (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + Escape(s.name) +
+           "</text>";
+  }
+  return svg + "</svg>";
+}
+
+/// Mean and covariance of (angle, rate) samples inside a segment.
+struct PhaseStats {
+  double mx = kNaN, my = kNaN, sxx = 0, syy = 0, sxy = 0;
+  int n = 0;
+};
+
+PhaseStats Phase(const std::vector<const Timeseries*>& runs, const SegmentSpan& seg,
+                 const std::string& angle, const std::string& rate) {
+  std::vector<double> a, r;
+  for (const Timeseries* ts : runs) {
+    const auto& x = ts->Column("x");
+    const auto& ca = ts->Column(angle);
+    const auto& cr = ts->Column(rate);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (x[i] >= seg.x_begin && x[i] < seg.x_end && std::isfinite(ca[i]) && std::isfinite(cr[i])) {
+        a.push_back(RadToDeg(ca[i]));
+        r.push_back(RadToDeg(cr[i]));
+      }
+    }
+  }
+  PhaseStats p;
+  p.n = static_cast<int>(a.size());
+  if (p.n < 2) return p;
+  double sa = 0, sr = 0;
+  for (int i = 0; i < p.n; ++i) {
+    sa += a[i];
+    sr += r[i];
+  }
+  p.mx = sa / p.n;
+  p.my = sr / p.n;
+  for (int i = 0; i < p.n; ++i) {
+    p.sxx += (a[i] - p.mx) * (a[i] - p.mx) / p.n;
+    p.syy += (r[i] - p.my) * (r[i] - p.my) / p.n;
+    p.sxy += (a[i] - p.mx) * (r[i] - p.my) / p.n;
+  }
+  return p;
+}
+
+/// Phase-plane chart of one angle (Figure 13): one-sigma ellipse per mode and segment.
+std::string EllipseChart(const std::string& title, const std::string& angle,
+                         const std::string& rate, const std::vector<std::string>& modes,
+                         const std::map<std::string, std::vector<const Timeseries*>>& by_mode,
+                         const std::vector<SegmentSpan>& segs) {
+  const double cell = 150, H = 190;
+  const double W = cell * static_cast<double>(segs.size()) + 20;
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) +
+                    "' height='" + Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
+  svg += "<text x='10' y='14' font-size='13'>" + Escape(title) + "</text>";
+  // Common scale: the largest 2-sigma extent over all modes and segments.
+  double ext_a = 0.5, ext_r = 5.0;
+  std::map<std::string, std::vector<PhaseStats>> stats;
+  for (const auto& mode : modes) {
+    for (const auto& seg : segs) {
+      const PhaseStats p = Phase(by_mode.at(mode), seg, angle, rate);
+      stats[mode].push_back(p);
+      if (p.n >= 2) {
+        ext_a = std::max(ext_a, std::abs(p.mx) + 2.2 * std::sqrt(p.sxx));
+        ext_r = std::max(ext_r, std::abs(p.my) + 2.2 * std::sqrt(p.syy));
+      }
+    }
+  }
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const double cx = 10 + cell * static_cast<double>(k) + cell / 2, cy = 30 + (H - 50) / 2;
+    const double sx = (cell / 2 - 10) / ext_a, sy = ((H - 50) / 2) / ext_r;
+    svg += "<rect x='" + Fmt(cx - cell / 2 + 5, 0) + "' y='30' width='" + Fmt(cell - 10, 0) +
+           "' height='" + Fmt(H - 50, 0) + "' fill='none' stroke='#ccc'/>";
+    svg += "<line x1='" + Fmt(cx - cell / 2 + 5, 0) + "' y1='" + Fmt(cy, 0) + "' x2='" +
+           Fmt(cx + cell / 2 - 5, 0) + "' y2='" + Fmt(cy, 0) + "' stroke='#eee'/>";
+    svg += "<text x='" + Fmt(cx, 0) + "' y='" + Fmt(H - 6, 0) + "' text-anchor='middle'>" +
+           Escape(segs[k].name) + "</text>";
+    for (std::size_t m = 0; m < modes.size(); ++m) {
+      const PhaseStats& p = stats[modes[m]][k];
+      if (p.n < 2) continue;
+      // Principal axes of the covariance in pixel space (screen y points down, which the
+      // negated rotation below accounts for).
+      const double A = p.sxx * sx * sx, C = p.syy * sy * sy, Bc = p.sxy * sx * sy;
+      const double root = std::sqrt(0.25 * (A - C) * (A - C) + Bc * Bc);
+      const double a_px = std::sqrt(std::max(0.0, 0.5 * (A + C) + root));
+      const double b_px = std::sqrt(std::max(0.0, 0.5 * (A + C) - root));
+      const double theta = 0.5 * std::atan2(2 * Bc, A - C);
+      const double ex = cx + p.mx * sx, ey = cy - p.my * sy;
+      svg += "<ellipse cx='" + Fmt(ex, 1) + "' cy='" + Fmt(ey, 1) + "' rx='" + Fmt(a_px, 1) +
+             "' ry='" + Fmt(b_px, 1) + "' transform='rotate(" + Fmt(-RadToDeg(theta), 1) + " " +
+             Fmt(ex, 1) + " " + Fmt(ey, 1) + ")' fill='none' stroke='" +
+             kColors[m % kColors.size()] + "' stroke-width='1.5'/>";
+      svg += "<circle cx='" + Fmt(ex, 1) + "' cy='" + Fmt(ey, 1) + "' r='2' fill='" +
+             kColors[m % kColors.size()] + "'/>";
+    }
+  }
+  svg += "<text x='" + Fmt(W - 10, 0) + "' y='14' text-anchor='end' fill='#555'>axes: " +
+         Escape(angle) + " &#177;" + Fmt(ext_a, 1) + " deg, rate &#177;" + Fmt(ext_r, 1) +
+         " deg/s</text>";
+  return svg + "</svg>";
+}
+
+std::string Legend(const std::vector<std::string>& modes) {
+  std::string html = "<p>";
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    html += "<span style='color:" + kColors[m % kColors.size()] + "'>&#9632; " +
+            Escape(modes[m]) + "</span> &nbsp; ";
+  }
+  return html + "</p>";
+}
+
+}  // namespace
+
+BinnedSeries BinCot(const std::vector<const Timeseries*>& runs, double x_end, double bin,
+                    double mass) {
+  return Bin(runs, x_end, bin, [mass](const Timeseries& ts, std::size_t first, std::size_t last) {
+    const auto& t = ts.Column("t");
+    const auto& x = ts.Column("x");
+    const auto& p = ts.Column("power");
+    double sum = 0.0;
+    for (std::size_t i = first; i <= last; ++i) sum += p[i];
+    const double mean_power = sum / static_cast<double>(last - first + 1);
+    const double v = (x[last] - x[first]) / (t[last] - t[first]);
+    return v > 1e-4 ? mean_power / (mass * kGravity * v) : kNaN;
+  });
+}
+
+BinnedSeries BinColumn(const std::vector<const Timeseries*>& runs, const std::string& column,
+                       double x_end, double bin, double lo, double hi, bool percent) {
+  return Bin(runs, x_end, bin, [&](const Timeseries& ts, std::size_t first, std::size_t last) {
+    const auto& c = ts.Column(column);
+    double sum = 0.0;
+    for (std::size_t i = first; i <= last; ++i) sum += c[i];
+    const double mean = sum / static_cast<double>(last - first + 1);
+    return percent ? 100.0 * (mean - lo) / (hi - lo) : mean;
+  });
+}
+
+std::string BuildReportHtml(const ReportInput& in) {
+  const auto j = nlohmann::json::parse(in.experiment_json);
+  const std::vector<std::string> modes = j["modes"].get<std::vector<std::string>>();
+  const std::string baseline = j["baseline"].get<std::string>();
+  const double x_end = in.segments.empty() ? 1.0 : in.segments.back().x_end;
+
+  std::map<std::string, std::vector<const Timeseries*>> by_mode;
+  for (const auto& mode : modes) by_mode[mode] = {};
+  for (const auto& r : in.runs) {
+    if (r.finished && by_mode.count(r.mode)) by_mode[r.mode].push_back(&r.series);
+  }
+
+  std::string html =
+      "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + Escape(in.title) +
+      "</title><style>body{font-family:sans-serif;margin:24px;max-width:920px}"
+      "table{border-collapse:collapse;margin:8px 0 16px}td,th{border:1px solid #ccc;"
+      "padding:3px 8px;text-align:right}th{background:#f4f4f4}td:first-child{text-align:left}"
+      ".note{color:#8a5a00}</style></head><body>";
+  html += "<h1>" + Escape(in.title) + "</h1>";
+  for (const auto& note : in.notes) html += "<p class='note'>" + Escape(note) + "</p>";
+
+  // Overall CoT per set.
+  html += "<h2>Sets</h2><table><tr><th>mode</th><th>finished / runs</th><th>fell</th>"
+          "<th>CoT mean</th><th>CoT std</th><th>velocity [m/s]</th><th>CoT reduction vs " +
+          Escape(baseline) + " [%]</th></tr>";
+  for (const auto& mode : modes) {
+    const auto& s = j["sets"][mode];
+    auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
+    const double red = j["reductions"].contains(mode) ? num(j["reductions"][mode]["cot_pct"]) : kNaN;
+    html += "<tr><td>" + Escape(mode) + "</td><td>" + std::to_string(s["finished"].get<int>()) +
+            " / " + std::to_string(s["attempted"].get<int>()) + "</td><td>" +
+            std::to_string(s["fell"].get<int>()) + "</td><td>" + Fmt(num(s["cot_mean"])) +
+            "</td><td>" + Fmt(num(s["cot_std"])) + "</td><td>" + Fmt(num(s["velocity_mean"]), 3) +
+            "</td><td>" + Fmt(red) + "</td></tr>";
+  }
+  html += "</table>";
+
+  // Table 3/4 style per adaptive set.
+  for (const auto& mode : modes) {
+    if (!j["reductions"].contains(mode)) continue;
+    html += "<h2>Performance criteria: " + Escape(mode) + " vs " + Escape(baseline) +
+            " (Tables 3/4 style)</h2><table><tr><th>segment</th><th>CoT reduction [%]</th>"
+            "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
+    for (const auto& seg : in.segments) {
+      const auto& r = j["reductions"][mode]["segments"];
+      if (!r.contains(seg.name)) continue;
+      auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
+      html += "<tr><td>" + Escape(seg.name) + "</td><td>" + Fmt(num(r[seg.name]["cot_pct"])) +
+              "</td><td>" + Fmt(num(r[seg.name]["s_roll"])) + "</td><td>" +
+              Fmt(num(r[seg.name]["s_pitch"])) + "</td></tr>";
+    }
+    html += "</table>";
+  }
+
+  // Figure 12/14 style.
+  std::vector<Series> cot_series, param_series;
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    const auto& runs = by_mode[modes[m]];
+    const std::string color = kColors[m % kColors.size()];
+    cot_series.push_back({modes[m], color, BinCot(runs, x_end, in.bin_length, in.mass), m == 0, ""});
+    param_series.push_back({modes[m] + ": c_virt", color,
+                            BinColumn(runs, "c_virt", x_end, in.bin_length, in.ranges.c_min,
+                                      in.ranges.c_max, true), false, ""});
+    param_series.push_back({modes[m] + ": f_stride", color,
+                            BinColumn(runs, "f_stride", x_end, in.bin_length, in.ranges.f_min,
+                                      in.ranges.f_max, true), false, "6,3"});
+    param_series.push_back({modes[m] + ": h_stride", color,
+                            BinColumn(runs, "h_stride", x_end, in.bin_length, in.ranges.h_min,
+                                      in.ranges.h_max, true), false, "2,2"});
+  }
+  html += "<h2>CoT and adaptation parameters along the course (Figure 12/14 style)</h2>";
+  html += Legend(modes);
+  html += LineChart("(a) CoT, mean of finished runs; band: one std of " + modes.front(), "CoT",
+                    cot_series, in.segments, x_end);
+  html += LineChart("(b) adaptation parameters in % of their Table 2 range "
+                    "(solid c_virt, dashed f_stride, dotted h_stride)",
+                    "% of range", param_series, in.segments, x_end);
+
+  // Figure 13 style.
+  html += "<h2>Roll and pitch limit cycles on the phase plane (Figure 13 style)</h2>";
+  html += Legend(modes);
+  html += "<p>Mean (dot) and one-standard-deviation ellipse of (angle, angular rate) per segment"
+          " over all finished runs.</p>";
+  html += EllipseChart("roll", "roll", "roll_rate", modes, by_mode, in.segments);
+  html += EllipseChart("pitch", "pitch", "pitch_rate", modes, by_mode, in.segments);
+  html += "<h2>experiment.json</h2><pre style='font-size:10px'>" + Escape(in.experiment_json) +
+          "</pre></body></html>\n";
+  return html;
+}
+
+}  // namespace weaver::experiments
