@@ -1,1 +1,103 @@
-int main() { return 0; }
+/// The `weaver` command-line program: a thin CLI11 front end over weaver::experiments.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "weaver/common/config.h"
+#include "weaver/experiments/commands.h"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitFailure = 1;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace ex = weaver::experiments;
+  CLI::App app{
+      "weaver: autonomy and control stack of the Weaver hexapod (Bjelonic et al., JFR 2018),\n"
+      "simulated in MuJoCo. Exit codes: 0 success, 1 runtime failure, 2 bad input."};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "help for every subcommand");
+
+  std::string config_path;
+  auto* config = app.add_subcommand("config", "print the resolved configuration");
+  config->add_option("--config", config_path, "YAML configuration file (complete, strict)");
+
+  ex::RunOptions run;
+  auto* run_cmd = app.add_subcommand("run", "one autonomous run along a course");
+  run_cmd->add_option("--scenario", run.scenario, "built-in course (testbed, grass) or a file")
+      ->required();
+  run_cmd->add_option("--mode", run.mode,
+                      "non-adaptive | exteroceptive | proprioceptive | combined")
+      ->required();
+  run_cmd->add_option("--seed", run.seed, "random seed (terrain noise, sensors)");
+  run_cmd->add_option("--config", run.config_path, "YAML configuration file");
+  run_cmd->add_option("--out", run.out_dir, "output directory");
+  run_cmd->add_option("--max-time", run.max_time_s, "simulated time limit [s] (0: automatic)");
+  run_cmd->add_flag("!--no-progress", run.progress, "no progress line on stderr");
+  run_cmd->add_option("--frames", run.frames_dir, "save every left camera image here (PNG)");
+
+  ex::ExperimentOptions exp;
+  auto* exp_cmd = app.add_subcommand("experiment", "seeded runs per mode, tables and report");
+  exp_cmd->add_option("--scenario", exp.scenario, "built-in course (testbed, grass) or a file")
+      ->required();
+  exp_cmd->add_option("--modes", exp.modes, "all, or a comma-separated list of modes");
+  exp_cmd->add_option("--runs", exp.runs, "runs per mode");
+  exp_cmd->add_option("--baseline", exp.baseline, "mode the reductions are computed against");
+  exp_cmd->add_option("--jobs", exp.jobs, "runs in parallel");
+  exp_cmd->add_option("--seed", exp.seed, "first seed; run i uses seed + i");
+  exp_cmd->add_option("--config", exp.config_path, "YAML configuration file");
+  exp_cmd->add_option("--out", exp.out_dir, "output directory")->required();
+  exp_cmd->add_option("--max-time", exp.max_time_s, "simulated time limit per run [s]");
+
+  ex::TerrainOptions terrain;
+  auto* terrain_cmd =
+      app.add_subcommand("terrain", "exteroceptive perception along a course (scripted poses)");
+  terrain_cmd->add_option("--scenario", terrain.scenario, "course")->required();
+  terrain_cmd->add_option("--config", terrain.config_path, "YAML configuration file");
+  terrain_cmd->add_option("--out", terrain.out_dir, "output directory");
+
+  ex::CalibrateOptions calibrate;
+  auto* calibrate_cmd =
+      app.add_subcommand("calibrate", "fit the adaptation polynomials (20)-(22) to tuples");
+  calibrate_cmd->add_option("--data", calibrate.data_path, "CSV of calibration tuples")
+      ->required();
+  calibrate_cmd->add_option("--out", calibrate.out_path, "YAML file for the coefficients")
+      ->required();
+
+  ex::BenchOptions bench;
+  auto* bench_cmd = app.add_subcommand("bench", "performance figures");
+  bench_cmd->add_flag("--json", bench.json, "machine-readable output");
+  bench_cmd->add_option("--seconds", bench.seconds, "measuring time per figure [s]");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (*config) return ex::ConfigCommand(config_path);
+    if (*run_cmd) return ex::RunCommand(run);
+    if (*exp_cmd) return ex::ExperimentCommand(exp);
+    if (*terrain_cmd) return ex::TerrainCommand(terrain);
+    if (*calibrate_cmd) return ex::CalibrateCommand(calibrate);
+    if (*bench_cmd) return ex::BenchCommand(bench);
+  } catch (const weaver::ConfigError& e) {
+    std::fprintf(stderr, "weaver: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "weaver: error: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitBadInput;
+}

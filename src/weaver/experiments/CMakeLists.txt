@@ -1,7 +1,8 @@
 weaver_add_module(experiments
-  SOURCES metrics.cc run_summary.cc aggregate.cc timeseries.cc report.cc
+  SOURCES metrics.cc run_summary.cc aggregate.cc timeseries.cc report.cc run.cc commands.cc
+          terrain_command.cc bench.cc
   PUBLIC_DEPS weaver::common
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS weaver::stack weaver::sim nlohmann_json::nlohmann_json)
 
 weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc

@@ -48,19 +48,25 @@ Vec6 TwistFromJointRates(const Mat65& J, const Vec5& qdot);
 
 /// Velocity and force ellipsoids of the linear part J_v (3x5) of the Jacobian.
 struct Manipulability {
-  double volume = 0.0;                 ///< Equation (2): 4/3 pi sigma1 sigma2 sigma3 [m^3/s^3]
+  double volume = 0.0;                  ///< Equation (2): 4/3 pi sigma1 sigma2 sigma3 [m^3/s^3]
   Vec3 singular_values = Vec3::Zero();  ///< sigma_1 >= sigma_2 >= sigma_3 of J_v
   Mat3 axes = Mat3::Identity();         ///< columns: principal directions (left singular vectors)
   /// Direction (unit, in L) in which the leg generates force most easily: the velocity
   /// ellipsoid's shortest axis (sigma_3), the force ellipsoid's longest.
   Vec3 strongest_force_axis() const { return axes.col(2); }
 };
+/// Singular values and directions of J_v (the top three rows of J, [m/rad]) and the ellipsoid
+/// volume of equation (2). axes is a right-handed rotation; signs are deterministic.
 Manipulability ComputeManipulability(const Mat65& J);
 
+/// Outcome of SolveLegIk. kOutOfReach takes precedence over kClamped.
 enum class IkStatus {
-  kReached,     ///< exact solution within joint limits
-  kClamped,     ///< solution existed but joints were clamped to their limits
-  kOutOfReach,  ///< target not reachable; the nearest reachable pose was returned
+  kReached,  ///< exact solution within joint limits
+  kClamped,  ///< solution existed but joints were clamped to their limits
+  /// target outside the chain's workspace for this orientation (wrist beyond femur + tibia or
+  /// inside |femur - tibia|, foot behind the coxa axis, or |cos(beta)| ~ 0); the nearest
+  /// reachable pose was returned
+  kOutOfReach,
 };
 
 /// Result of SolveLegIk. `q` is always finite and within limits.
@@ -75,7 +81,25 @@ IkResult SolveLegIk(const LegGeometry& leg, const Vec3& p_LF, const FootOrientat
 
 /// The (delta, beta) for which the strongest force axis at foot position p_LF is best aligned
 /// with `gravity_L` (any nonzero vector, in L). Used by the inclination controller (sec 4.2.3).
+///
+/// Maximises |strongest_force_axis(q(delta, beta)) . g_hat| over the orientations whose IK is
+/// kReached (exact, within limits): a coarse grid over delta in [0, pi] and beta within the
+/// coxa_t limits, then a shrinking pattern search from the best grid point. Deterministic.
+/// If no orientation on the grid reaches p_LF, returns the default FootOrientation{} with beta
+/// clamped to the coxa_t limits.
 FootOrientation AlignForceEllipsoid(const LegGeometry& leg, const Vec3& p_LF,
                                     const Vec3& gravity_L);
+
+/// The IK orientation parameters of a joint vector: beta = q_coxa_t, delta = q_femur + q_tibia +
+/// q_tarsus [rad]. SolveLegIk(leg, FootPosition(leg, q), FootOrientationOf(q)) recovers q on the
+/// knee-up branch.
+FootOrientation FootOrientationOf(const Vec5& q);
+
+/// True when every joint of q [rad] lies within the leg's limits (inclusive).
+bool WithinLimits(const LegGeometry& leg, const Vec5& q);
+
+/// Joint angles [rad] of the nominal stance of `leg`: SolveLegIk at model.p_LF_stance(leg) with
+/// the default orientation (tarsus vertical, beta = 0).
+Vec5 StanceJointAngles(const RobotModel& model, LegId leg);
 
 }  // namespace weaver

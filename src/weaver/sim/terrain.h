@@ -3,6 +3,7 @@
 /// Generated from a Scenario by BuildTerrain (terrain.cc). World frame W: x along the course
 /// (segments laid end to end from x = 0), z up, the course centred on y = 0.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,13 +11,21 @@
 
 namespace weaver::sim {
 
+struct Scenario;
+
+/// Flat ground added before the start and after the end of the course [m], so the robot never
+/// walks off an edge of the heightfield.
+inline constexpr double kCourseMarginX = 1.5;
+/// Flat ground added on each side of the course [m].
+inline constexpr double kCourseMarginY = 0.5;
+
 /// Regular height grid covering the course and a margin around it.
 struct Heightfield {
-  int rows = 0;          ///< samples along y
-  int cols = 0;          ///< samples along x
-  double x_min = 0.0;    ///< world x of column 0 [m]
-  double y_min = 0.0;    ///< world y of row 0 [m]
-  double spacing = 0.01; ///< grid spacing [m]
+  int rows = 0;                 ///< samples along y
+  int cols = 0;                 ///< samples along x
+  double x_min = 0.0;           ///< world x of column 0 [m]
+  double y_min = 0.0;           ///< world y of row 0 [m]
+  double spacing = 0.01;        ///< grid spacing [m]
   std::vector<double> heights;  ///< row-major, rows*cols, world z [m]
   /// Height [m] at a world point by bilinear interpolation (clamped at the borders).
   double HeightAt(double x, double y) const;
@@ -36,12 +45,12 @@ struct GrassPatch {
 /// Ground truth of one segment for evaluation.
 struct SegmentInfo {
   std::string name;
-  std::string type;        ///< flat | slope | blocks | rough
-  double x_begin = 0.0;    ///< [m]
-  double x_end = 0.0;      ///< [m]
-  double max_height = 0.0; ///< maximum height difference of the relief [m]
-  double roughness = 0.0;  ///< RMS deviation of the heights from their best-fit plane [m]
-  double friction = 1.0;   ///< sliding friction coefficient of the surface
+  std::string type;         ///< flat | slope | blocks | rough
+  double x_begin = 0.0;     ///< [m]
+  double x_end = 0.0;       ///< [m]
+  double max_height = 0.0;  ///< maximum height difference of the relief [m]
+  double roughness = 0.0;   ///< RMS deviation of the heights from their best-fit plane [m]
+  double friction = 1.0;    ///< sliding friction coefficient of the surface
   bool has_grass = false;
 };
 
@@ -53,11 +62,28 @@ struct Terrain {
   std::vector<GrassPatch> grass;
   std::vector<SegmentInfo> segments;
   std::vector<Vec2> waypoints;  ///< [m] in W
+  std::uint32_t seed = 0;       ///< scenario seed (grass blades are drawn from it too)
   double length() const { return segments.empty() ? 0.0 : segments.back().x_end; }
   /// Index of the segment containing world x, or -1 outside the course.
   int SegmentAt(double x) const;
   /// Grass patch containing world x, or nullptr.
   const GrassPatch* GrassAt(double x) const;
 };
+
+/// Generates the course of `scenario` on a grid of `spacing` [m] (terrain.cc). Deterministic for
+/// the scenario's seed; each segment draws from its own stream, so editing one segment leaves
+/// the others unchanged. Relief lives inside the course width only, except slopes, which span
+/// the whole grid width so that the ramp has no side walls. Heights of flat ground are 0.
+///   flat:   z = 0.
+///   slope:  z = tan(angle) * min(x - x_begin, x_end - x): rises over the first half, falls over
+///           the second.
+///   blocks: square blocks on a block_size grid anchored at (x_begin, -width/2), flat tops,
+///           vertical sides, heights uniform in [0, max_height] with the lowest block set to 0
+///           and the highest to max_height (so the measured max height difference is exact).
+///   rough:  sum of Gaussian bumps (sigma = feature_size/2, 3 per feature_size^2, amplitudes
+///           uniform in [-1, 1]), faded to 0 over feature_size at both segment ends, then
+///           shifted and scaled so that its max - min over the segment is max_height.
+/// Throws std::invalid_argument if spacing is not in [0.002, 0.1] m.
+Terrain BuildTerrain(const Scenario& scenario, double spacing = 0.01);
 
 }  // namespace weaver::sim

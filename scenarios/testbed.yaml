@@ -1,0 +1,23 @@
+# Multi-terrain testbed of the paper (Figure 11, sec 5.1): 8.6 m long, 0.91 m wide
+# (145% of Weaver's 0.63 m start-up width). Maximum height differences from the caption:
+# C 113%, D 28%, E 11%, F 72% of the 0.2 m ground clearance.
+# The paper gives neither the segment lengths nor the slope angle; the lengths below are read
+# off the proportions of Figure 11 and sum to 8.6 m, and the ramp of B is 10 deg (0.14 m high
+# at its crest). Block and stone sizes are chosen to look like the photographs (Figure 1a).
+name: testbed
+width: 0.91
+seed: 11
+# Straight centre line from the start area to past the end of segment G.
+waypoints:
+  - [0.0, 0.0]
+  - [9.2, 0.0]
+segments:
+  - {name: A, type: flat, length: 1.4, surface: wood}
+  - {name: B, type: slope, length: 1.6, angle_deg: 10.0}
+  # Wooden blocks of various heights on a 0.2 m grid.
+  - {name: C, type: blocks, length: 1.2, max_height: 0.226, block_size: 0.2}
+  # Sand, pebbles, river stones, crumbled concrete and bigger stones.
+  - {name: D, type: rough, length: 1.2, max_height: 0.056, feature_size: 0.08}
+  - {name: E, type: rough, length: 1.0, max_height: 0.022, feature_size: 0.05}
+  - {name: F, type: rough, length: 1.2, max_height: 0.144, feature_size: 0.15}
+  - {name: G, type: flat, length: 1.0, surface: wood}

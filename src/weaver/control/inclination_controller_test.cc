@@ -1,0 +1,147 @@
+#include "weaver/control/inclination_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "weaver/common/angles.h"
+#include "weaver/control/stability_margin.h"
+
+namespace weaver {
+namespace {
+
+constexpr double kRounding = 1e-12;
+
+class InclinationControllerTest : public ::testing::Test {
+ protected:
+  RobotModel model_{RobotConfig{}};
+  InclinationConfig config_;
+  InclinationInput Input(const TerrainInclination& terrain) const {
+    InclinationInput in;
+    in.terrain = terrain;
+    in.body_height = model_.config().stance.height;
+    for (LegId leg : kAllLegs) in.p_BF[leg] = model_.p_BF_stance(leg);
+    return in;
+  }
+};
+
+TEST(TerrainInclinationTest, ConventionAndRoundTrip) {
+  for (double a : {-0.4, 0.0, 0.3}) {
+    for (double b : {-0.2, 0.0, 0.5}) {
+      const TerrainInclination t = InclinationFromPlane(a, b);
+      EXPECT_NEAR(PlaneSlopes(t).x(), a, kRounding);
+      EXPECT_NEAR(PlaneSlopes(t).y(), b, kRounding);
+      // A body with the terrain's roll and pitch has its z axis along the plane normal.
+      const Vec3 z_body = FromRollPitchYaw({t.roll, t.pitch, 0.0}).col(2);
+      EXPECT_LT((z_body - Vec3(-a, -b, 1.0).normalized()).norm(), kRounding);
+    }
+  }
+  EXPECT_LT(InclinationFromPlane(0.2, 0.0).pitch, 0.0);  // uphill ahead: nose-up pitch
+}
+
+TEST_F(InclinationControllerTest, LevelTerrainGivesLevelBodyAndNoShift) {
+  const InclinationController ctrl(config_, model_);
+  InclinationOutput out;
+  ctrl.Update(Input({}), &out);
+  EXPECT_EQ(out.body_roll_ref, 0.0);
+  EXPECT_EQ(out.body_pitch_ref, 0.0);
+  EXPECT_EQ(out.com_shift_G.norm(), 0.0);
+  EXPECT_FALSE(out.limited);
+  // Same foot position and gravity in every leg frame: the same orientation for every leg.
+  for (LegId leg : kAllLegs) {
+    EXPECT_TRUE(std::isfinite(out.foot_orientation[leg].delta));
+    EXPECT_NEAR(out.foot_orientation[leg].delta, out.foot_orientation[LegId::kLeftFront].delta,
+                1e-9);
+    EXPECT_NEAR(out.foot_orientation[leg].beta, out.foot_orientation[LegId::kLeftFront].beta, 1e-9);
+  }
+}
+
+TEST_F(InclinationControllerTest, BodyFollowsTerrainPartially) {
+  const InclinationController ctrl(config_, model_);
+  InclinationOutput out;
+  ctrl.Update(Input({-0.2, 0.1}), &out);
+  EXPECT_NEAR(out.body_pitch_ref, 0.35 * -0.2, kRounding);
+  EXPECT_NEAR(out.body_roll_ref, 0.35 * 0.1, kRounding);
+  // Steep terrain: the body reference stays within its bound.
+  ctrl.Update(Input({-1.2, 1.2}), &out);
+  EXPECT_LE(std::abs(out.body_pitch_ref), config_.max_body_tilt);
+  EXPECT_TRUE(out.limited);
+}
+
+TEST_F(InclinationControllerTest, ShiftIsUphillWithMagnitudeK2HTanTheta) {
+  const InclinationController ctrl(config_, model_);
+  InclinationOutput out;
+  const double theta = DegToRad(10.0);
+  const double h = model_.config().stance.height;
+  // Uphill towards +x_G.
+  ctrl.Update(Input(InclinationFromPlane(std::tan(theta), 0.0)), &out);
+  EXPECT_NEAR(out.com_shift_G.x(), 0.75 * h * std::tan(theta), kRounding);
+  EXPECT_NEAR(out.com_shift_G.y(), 0.0, kRounding);
+  // Uphill towards -y_G.
+  ctrl.Update(Input(InclinationFromPlane(0.0, -std::tan(theta))), &out);
+  EXPECT_NEAR(out.com_shift_G.y(), -0.75 * h * std::tan(theta), kRounding);
+  EXPECT_NEAR(out.com_shift_G.x(), 0.0, kRounding);
+}
+
+TEST_F(InclinationControllerTest, ShiftRaisesNesmOnSlopes) {
+  // Evaluated with all six feet down, the instant at which perception fits the terrain plane.
+  // (During a tripod's support the margin is set by the triangle's inner edges, which a shift
+  // along the slope does not widen.)
+  const InclinationController ctrl(config_, model_);
+  const double h = model_.config().stance.height;
+  PerLeg<bool> all{};
+  for (LegId leg : kAllLegs) all[leg] = true;
+  for (double dir_deg = 0.0; dir_deg < 360.0; dir_deg += 22.5) {
+    for (double slope_deg : {5.0, 15.0, 25.0}) {
+      // A slope rising towards dir; the feet stand on it at their nominal x, y.
+      const double slope = std::tan(DegToRad(slope_deg));
+      const double a = slope * std::cos(DegToRad(dir_deg));
+      const double b = slope * std::sin(DegToRad(dir_deg));
+      PerLeg<Vec3> p_GF;
+      for (LegId leg : kAllLegs) {
+        const Vec3 p = model_.p_BF_stance(leg);
+        p_GF[leg] = Vec3(p.x(), p.y(), a * p.x() + b * p.y());
+      }
+      InclinationOutput out;
+      ctrl.Update(Input(InclinationFromPlane(a, b)), &out);
+      // The legs keep the body height above the terrain while the CoM shifts.
+      const Vec2 s = out.com_shift_G;
+      const Vec3 com_before(0.0, 0.0, h);
+      const Vec3 com_after(s.x(), s.y(), h + a * s.x() + b * s.y());
+      const double before = ComputeNesm(p_GF, all, com_before).nesm;
+      const double after = ComputeNesm(p_GF, all, com_after).nesm;
+      EXPECT_GT(after, before) << "slope " << slope_deg << " deg towards " << dir_deg << " deg";
+    }
+  }
+}
+
+TEST_F(InclinationControllerTest, FootOrientationAlignsWithGravityInLegFrames) {
+  const InclinationController ctrl(config_, model_);
+  InclinationOutput level;
+  InclinationOutput tilted;
+  InclinationInput in = Input({});
+  ctrl.Update(in, &level);
+  in.body_roll = 0.2;
+  in.body_pitch = -0.1;
+  ctrl.Update(in, &tilted);
+  // Gravity in L computed independently: rotate the world's down vector into B, then into L.
+  const Vec3 down_B = (Eigen::AngleAxisd(-0.2, Vec3::UnitX()) *
+                       Eigen::AngleAxisd(0.1, Vec3::UnitY()) * Vec3(0.0, 0.0, -1.0));
+  for (LegId leg : kAllLegs) {
+    const Vec3 g_L = model_.X_BL(leg).linear().transpose() * down_B;
+    const FootOrientation expected =
+        AlignForceEllipsoid(model_.leg_geometry(), model_.p_LF_stance(leg), g_L);
+    EXPECT_NEAR(tilted.foot_orientation[leg].delta, expected.delta, 1e-12);
+    EXPECT_NEAR(tilted.foot_orientation[leg].beta, expected.beta, 1e-12);
+  }
+  // Front and rear legs see gravity tilt across their leg plane, so their orientation changes.
+  for (LegId leg : {LegId::kLeftFront, LegId::kLeftRear, LegId::kRightRear, LegId::kRightFront}) {
+    const double change =
+        std::abs(tilted.foot_orientation[leg].delta - level.foot_orientation[leg].delta) +
+        std::abs(tilted.foot_orientation[leg].beta - level.foot_orientation[leg].beta);
+    EXPECT_GT(change, 1e-3) << kLegNames[Idx(leg)];
+  }
+}
+
+}  // namespace
+}  // namespace weaver

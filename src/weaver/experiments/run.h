@@ -1,0 +1,27 @@
+#pragma once
+/// One closed-loop run of the simulated robot along a course (`weaver run`).
+
+#include <functional>
+#include <string>
+
+#include "weaver/experiments/run_summary.h"
+#include "weaver/experiments/weaver_config.h"
+
+namespace weaver::experiments {
+
+struct RunRequest {
+  std::string scenario = "testbed";  ///< built-in name or path
+  std::string mode = "non-adaptive";
+  int seed = 1;
+  std::string out_dir;        ///< summary.json, timeseries.csv, config.yaml; "" writes nothing
+  double max_time_s = 0.0;    ///< 0: from the course length
+  bool progress = false;      ///< progress line on stderr
+  std::string frames_dir;     ///< if set, the left camera image of every frame as PNG
+};
+
+/// Runs to the end of the course, a fall, a divergence or the time limit. Always returns a
+/// summary (and writes the files when out_dir is set), whatever the outcome. Bad input
+/// (unknown mode, bad scenario) throws ConfigError before anything runs.
+RunSummary RunScenario(const WeaverConfig& config, const RunRequest& request);
+
+}  // namespace weaver::experiments

@@ -1,0 +1,52 @@
+#pragma once
+/// The complete configuration of a Weaver run: the controller (StackConfig, flattened into
+/// top-level sections), the simulator and the cameras. `weaver config` prints it;
+/// config/weaver.yaml is this struct's defaults, printed.
+
+#include "weaver/common/config.h"
+#include "weaver/sim/camera_config.h"
+#include "weaver/sim/sim_config.h"
+#include "weaver/stack/stack_config.h"
+
+namespace weaver::experiments {
+
+/// Settings of the experiment runner itself.
+struct RunnerConfig {
+  double log_rate = 20.0;           ///< timeseries.csv rows per second [Hz]
+  double min_speed_for_timeout = 0.04;  ///< time limit = length / this + margin [m/s]
+  double timeout_margin = 30.0;     ///< [s]
+  /// Render and process the stereo pair in every mode (the paper keeps vision running in all
+  /// experiments, sec 5.4); false skips it in modes that do not use it (faster).
+  bool perception_in_all_modes = true;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("log_rate", log_rate, {"Hz", {1.0, 1000.0}, "timeseries.csv rows per second"});
+    v.Field("min_speed_for_timeout", min_speed_for_timeout, {"m/s", {0.001, 1.0}, "time limit = course length / this + margin"});
+    v.Field("timeout_margin", timeout_margin, {"s", {0.0, 1000.0}, "added to the time limit"});
+    v.Field("perception_in_all_modes", perception_in_all_modes, {"-", {}, "run stereo perception also where adaptation ignores it"});
+  }
+};
+
+struct WeaverConfig {
+  StackConfig stack;
+  sim::SimConfig sim;
+  sim::CameraConfig camera;
+  RunnerConfig runner;
+
+  template <class V>
+  void VisitFields(V& v) {
+    stack.VisitFields(v);
+    v.Section("sim", sim, "MuJoCo simulation of the robot, sensors and power");
+    v.Section("camera", camera, "stereo camera pair (sec 3.1)");
+    v.Section("runner", runner, "experiment runner");
+  }
+};
+
+/// Defaults, or the complete strict file at `path` (ConfigError on any problem).
+WeaverConfig LoadWeaverConfig(const std::string& path);
+
+/// The resolved configuration as commented YAML.
+std::string WeaverConfigYaml(const WeaverConfig& config);
+
+}  // namespace weaver::experiments

@@ -1,0 +1,75 @@
+#pragma once
+/// Body pose estimation interface for navigation (paper sec 4.1.1). The paper uses
+/// visual-inertial odometry (OKVIS); here an estimator is anything implementing `Odometry`:
+/// ground truth from the simulator, or leg-inertial odometry (leg_inertial_odometry.h).
+/// How an estimator is fed its measurements is specific to it (sim or hardware adapter).
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "weaver/common/types.h"
+
+namespace weaver {
+
+/// Planar pose of the body in the world: position of B in W and yaw of B about z_W.
+struct PlanarPose {
+  Vec2 p_WB = Vec2::Zero();  ///< [m], W
+  double yaw = 0.0;          ///< q_yaw [rad]
+};
+
+/// Estimated pose of the body frame B in the world frame W.
+struct PoseEstimate {
+  Vec3 p_WB = Vec3::Zero();  ///< position of B in W [m]
+  double yaw = 0.0;          ///< [rad], R_WB = Rz(yaw) Ry(pitch) Rx(roll)
+  double roll = 0.0;         ///< [rad]
+  double pitch = 0.0;        ///< [rad]
+  double stamp = 0.0;        ///< time of the estimate [s]
+  bool valid = false;        ///< false until the estimator has been initialised
+};
+
+/// Where the navigation pose comes from.
+enum class OdometrySource { kGroundTruth = 0, kLegInertial = 1 };
+
+/// Names of OdometrySource as used in config, CLI and summary.json (index = enumerator).
+inline constexpr std::array<const char*, 2> kOdometrySourceNames = {"ground-truth", "leg-inertial"};
+
+/// "ground-truth" or "leg-inertial".
+const char* OdometrySourceName(OdometrySource source);
+
+/// Parses a name of kOdometrySourceNames; nullopt for anything else.
+std::optional<OdometrySource> ParseOdometrySource(const std::string& name);
+
+/// The planar part of a pose estimate (x, y, yaw) for the path follower.
+PlanarPose ToPlanarPose(const PoseEstimate& estimate);
+
+/// A body pose estimator. Implementations add their own measurement Update(); none of these
+/// calls allocates or throws, so they may run at control rate.
+class Odometry {
+ public:
+  virtual ~Odometry() = default;
+  /// Which kind of estimator this is.
+  virtual OdometrySource source() const = 0;
+  /// The latest estimate (valid = false before initialisation).
+  virtual const PoseEstimate& estimate() const = 0;
+  /// Restarts the estimator at a known pose.
+  virtual void Reset(const PoseEstimate& initial) = 0;
+};
+
+/// Passes through the true pose (simulation): Update() stores it unchanged.
+class GroundTruthOdometry final : public Odometry {
+ public:
+  OdometrySource source() const override { return OdometrySource::kGroundTruth; }
+  const PoseEstimate& estimate() const override { return estimate_; }
+  void Reset(const PoseEstimate& initial) override { Update(initial); }
+  /// Stores the true pose; it is marked valid.
+  void Update(const PoseEstimate& truth) {
+    estimate_ = truth;
+    estimate_.valid = true;
+  }
+
+ private:
+  PoseEstimate estimate_;
+};
+
+}  // namespace weaver

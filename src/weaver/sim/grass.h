@@ -1,0 +1,34 @@
+#pragma once
+/// Grass blades for the visual model of the cameras (sec 5.3: grass of about body height hides
+/// the ground from the stereo camera). The physics model never contains them: 500 decorative
+/// geoms triple the cost of a physics step, and the feet must not stand on grass. Its resistance
+/// to leg motion is modelled by the robot half as a drag force (GrassPatch::drag).
+
+#include <string>
+
+#include "weaver/sim/terrain.h"
+
+namespace weaver::sim {
+
+/// Geom group of the blades; the renderer enables it (groups 3..5 are hidden by default).
+inline constexpr int kGrassGeomGroup = 3;
+/// Most blades in one model: keeps loading (~0.1 s per 1000 blades) and rendering fast. Above it
+/// the blade count is scaled down and each blade widened by the same factor, so the fraction of
+/// the view the grass covers stays what the density asks for.
+inline constexpr int kMaxGrassBlades = 12000;
+/// Width of one blade at the requested density [m].
+inline constexpr double kGrassBladeWidth = 0.008;
+/// Thickness of one blade [m].
+inline constexpr double kGrassBladeThickness = 0.002;
+
+/// Number of blades GrassMjcf will emit for `terrain` (after the cap).
+int GrassBladeCount(const Terrain& terrain);
+
+/// MJCF `<worldbody>` children: one thin box per blade over every grass patch, uniformly placed
+/// across the course width at the patch density, heights uniform in [0.7, 1.0] of the patch
+/// height, random heading and a lean of up to 20 deg, standing on the terrain. Every blade has
+/// contype = conaffinity = 0 and group kGrassGeomGroup. Rotations are quaternions, so the text
+/// is valid whatever the model's angle unit. Deterministic for terrain.seed. Empty without grass.
+std::string GrassMjcf(const Terrain& terrain);
+
+}  // namespace weaver::sim

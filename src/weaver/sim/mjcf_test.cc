@@ -1,0 +1,185 @@
+#include "weaver/sim/mjcf.h"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <random>
+
+#include "weaver/common/angles.h"
+#include "weaver/kinematics/leg_kinematics.h"
+#include "weaver/sim/grass.h"
+#include "weaver/sim/hfield.h"
+#include "weaver/sim/render.h"
+#include "weaver/sim/robot_test_util.h"
+
+namespace weaver::sim {
+namespace {
+
+// MuJoCo composes poses in double precision; the XML carries 9 significant digits.
+constexpr double kPoseTol = 1e-7;
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
+
+ModelPtr Load(const std::string& xml) {
+  std::string error;
+  ModelPtr m(LoadMjcfString(xml, &error));
+  EXPECT_NE(m, nullptr) << error;
+  return m;
+}
+
+class MjcfTest : public ::testing::Test {
+ protected:
+  RobotModel robot_{RobotConfig{}};
+  SimConfig config_;
+  CameraConfig camera_;
+  Terrain terrain_ = testing::MakeFlatTerrain();
+};
+
+TEST_F(MjcfTest, HasThirtyHingesAndActuatorsInJointOrder) {
+  ModelPtr m = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->njnt, 31);  // free joint + 30 hinges
+  EXPECT_EQ(m->nu, 30);
+  EXPECT_EQ(m->nq, 7 + 30);
+  int hinges = 0;
+  for (int j = 0; j < m->njnt; ++j) hinges += m->jnt_type[j] == mjJNT_HINGE;
+  EXPECT_EQ(hinges, 30);
+  for (LegId leg : kAllLegs) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      const auto joint = static_cast<JointId>(j);
+      const std::string name = JointName(leg, joint);
+      EXPECT_EQ(mj_name2id(m.get(), mjOBJ_ACTUATOR, name.c_str()), JointIndex(leg, joint));
+      const int id = mj_name2id(m.get(), mjOBJ_JOINT, name.c_str());
+      ASSERT_GE(id, 0) << name;
+      const JointLimit& lim = robot_.leg_geometry().limits[static_cast<std::size_t>(j)];
+      EXPECT_TRUE(m->jnt_limited[id]);
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * id], lim.min) << name;
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * id + 1], lim.max) << name;
+      const ServoConfig& servo = robot_.servo(joint);
+      const int dof = m->jnt_dofadr[id];
+      EXPECT_DOUBLE_EQ(m->dof_armature[dof], servo.armature) << name;
+      EXPECT_DOUBLE_EQ(m->dof_damping[dof], servo.viscous_friction) << name;
+      EXPECT_DOUBLE_EQ(m->dof_frictionloss[dof], servo.coulomb_friction) << name;
+      const int act = JointIndex(leg, joint);
+      EXPECT_NEAR(m->actuator_ctrlrange[2 * act + 1], servo.stall_torque, 1e-9);
+    }
+  }
+}
+
+TEST_F(MjcfTest, TotalMassMatchesTableOne) {
+  ModelPtr m = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(m, nullptr);
+  double mass = 0.0;
+  for (int b = 0; b < m->nbody; ++b) mass += m->body_mass[b];
+  EXPECT_NEAR(mass, 10.3, 1e-6);  // Table 1, with battery
+  EXPECT_NEAR(mass, robot_.total_mass(), 1e-9);
+}
+
+TEST_F(MjcfTest, CollisionFilterKeepsTheRobotFromTouchingItself) {
+  ModelPtr m = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(m, nullptr);
+  const int terrain = mj_name2id(m.get(), mjOBJ_GEOM, kTerrainHfieldName);
+  ASSERT_GE(terrain, 0);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (g == terrain) continue;
+    EXPECT_EQ(m->geom_contype[g], 2);
+    EXPECT_EQ(m->geom_conaffinity[g], 1);
+    EXPECT_EQ(m->geom_contype[g] & m->geom_conaffinity[g], 0);
+  }
+  EXPECT_EQ(m->geom_contype[terrain], 1);
+  EXPECT_EQ(m->geom_conaffinity[terrain], 2);
+}
+
+// Property: the MuJoCo chain places every foot where ForwardKinematics says, for random joint
+// angles within the limits and a random body pose.
+TEST_F(MjcfTest, FootPositionsMatchForwardKinematics) {
+  ModelPtr m = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(m, nullptr);
+  mjData* d = mj_makeData(m.get());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const LegGeometry& g = robot_.leg_geometry();
+  for (int trial = 0; trial < 20; ++trial) {
+    Pose3 X_WB = Pose3::Identity();
+    X_WB.translation() = Vec3(unit(rng), unit(rng), 0.3 + unit(rng));
+    X_WB.linear() = FromRollPitchYaw({unit(rng) - 0.5, unit(rng) - 0.5, 6.0 * unit(rng)});
+    const Eigen::Quaterniond q_WB(X_WB.linear());
+    const double qroot[7] = {X_WB.translation().x(),
+                             X_WB.translation().y(),
+                             X_WB.translation().z(),
+                             q_WB.w(),
+                             q_WB.x(),
+                             q_WB.y(),
+                             q_WB.z()};
+    for (int i = 0; i < 7; ++i) d->qpos[i] = qroot[i];
+    PerLeg<Vec5> q;
+    for (LegId leg : kAllLegs) {
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        const JointLimit& lim = g.limits[static_cast<std::size_t>(j)];
+        q[leg][j] = lim.min + (lim.max - lim.min) * unit(rng);
+        const int id =
+            mj_name2id(m.get(), mjOBJ_JOINT, JointName(leg, static_cast<JointId>(j)).c_str());
+        d->qpos[m->jnt_qposadr[id]] = q[leg][j];
+      }
+    }
+    mj_kinematics(m.get(), d);
+    for (LegId leg : kAllLegs) {
+      const int foot = mj_name2id(m.get(), mjOBJ_GEOM, FootGeomName(leg).c_str());
+      const Vec3 p_WF_mj(d->geom_xpos[3 * foot], d->geom_xpos[3 * foot + 1],
+                         d->geom_xpos[3 * foot + 2]);
+      const Vec3 p_WF = X_WB * (robot_.X_BL(leg) * FootPosition(g, q[leg]));
+      EXPECT_NEAR((p_WF_mj - p_WF).norm(), 0.0, kPoseTol) << kLegNames[Idx(leg)];
+    }
+  }
+  mj_deleteData(d);
+}
+
+TEST_F(MjcfTest, StereoCamerasLookForwardAndDown) {
+  camera_.mount_pitch = 0.5;
+  ModelPtr m = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(m, nullptr);
+  mjData* d = mj_makeData(m.get());
+  // Torso at the identity orientation: B axes equal W axes.
+  d->qpos[3] = 1.0;
+  d->qpos[4] = d->qpos[5] = d->qpos[6] = 0.0;
+  mj_kinematics(m.get(), d);
+  mj_camlight(m.get(), d);
+  const int left = mj_name2id(m.get(), mjOBJ_CAMERA, kLeftCameraName);
+  const int right = mj_name2id(m.get(), mjOBJ_CAMERA, kRightCameraName);
+  ASSERT_GE(left, 0);
+  ASSERT_GE(right, 0);
+  for (int cam : {left, right}) {
+    const double* R = d->cam_xmat + 9 * cam;
+    // Column 2 is the camera z axis; the view direction is -z.
+    const Vec3 view(-R[2], -R[5], -R[8]);
+    EXPECT_NEAR((view - Vec3(std::cos(0.5), 0.0, -std::sin(0.5))).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(m->cam_fovy[cam], camera_.fovy * 180.0 / kPi, 1e-6);
+  }
+  const Vec3 baseline(d->cam_xpos[3 * left] - d->cam_xpos[3 * right],
+                      d->cam_xpos[3 * left + 1] - d->cam_xpos[3 * right + 1],
+                      d->cam_xpos[3 * left + 2] - d->cam_xpos[3 * right + 2]);
+  EXPECT_NEAR((baseline - Vec3(0.0, camera_.baseline, 0.0)).norm(), 0.0, 1e-9);
+  mj_deleteData(d);
+}
+
+TEST_F(MjcfTest, DecorationAddsGrassOnlyWhenAsked) {
+  const Terrain grass = testing::MakeGrassTerrain(0.2, 1.0);
+  ModelPtr plain = Load(BuildWorldMjcf(robot_, config_, grass, camera_, false));
+  ModelPtr decorated = Load(BuildWorldMjcf(robot_, config_, grass, camera_, true));
+  ASSERT_NE(plain, nullptr);
+  ASSERT_NE(decorated, nullptr);
+  EXPECT_GT(GrassBladeCount(grass), 0);
+  EXPECT_EQ(decorated->ngeom - plain->ngeom, GrassBladeCount(grass));
+  EXPECT_EQ(decorated->nq, plain->nq);
+}
+
+TEST_F(MjcfTest, RejectsAnEmptyHeightfield) {
+  Terrain empty;
+  EXPECT_THROW(BuildWorldMjcf(robot_, config_, empty, camera_, false), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace weaver::sim

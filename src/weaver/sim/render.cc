@@ -1,0 +1,355 @@
+#include "weaver/sim/render.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/osmesa.h>
+#include <dlfcn.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "weaver/sim/grass.h"
+#include "weaver/sim/hfield.h"
+#include "weaver/sim/terrain.h"
+
+namespace weaver::sim {
+namespace {
+
+/// A current, headless OpenGL context made through EGL (surfaceless Mesa) or OSMesa, both
+/// loaded with dlopen. MuJoCo's own loader then finds the GL entry points of whichever is open.
+class GlContext {
+ public:
+  ~GlContext() { Release(); }
+
+  /// Makes a context current; `preference` is "egl", "osmesa" or "" (OSMesa, then EGL).
+  /// OSMesa comes first: with an EGL context MuJoCo 2.2.2's GL loader fails ("gladLoadGL
+  /// error", which ends the process) although the context itself works.
+  bool Make(const std::string& preference, int width, int height, std::string* error) {
+    std::string egl_error;
+    std::string osmesa_error;
+    if (preference.empty() || preference == "osmesa") {
+      if (MakeOsmesa(width, height, &osmesa_error)) return true;
+    }
+    if (preference.empty() || preference == "egl") {
+      if (MakeEgl(&egl_error)) return true;
+    }
+    *error = "no headless OpenGL context:";
+    if (!egl_error.empty()) *error += " EGL: " + egl_error + ";";
+    if (!osmesa_error.empty()) *error += " OSMesa: " + osmesa_error + ";";
+    if (egl_error.empty() && osmesa_error.empty()) {
+      *error += " WEAVER_GL='" + preference + "' is neither egl nor osmesa";
+    }
+    return false;
+  }
+
+  const char* backend() const { return backend_; }
+
+ private:
+  template <class F>
+  static F Sym(void* lib, const char* name) {
+    return reinterpret_cast<F>(dlsym(lib, name));
+  }
+
+  bool MakeEgl(std::string* error) {
+    egl_lib_ = dlopen("libEGL.so.1", RTLD_NOW | RTLD_GLOBAL);
+    if (!egl_lib_) return Fail(error, std::string("cannot load libEGL.so.1: ") + dlerror());
+    // MuJoCo's loader resolves the core GL 1.x functions by symbol; with GLVND they live in
+    // libOpenGL (the vendor-neutral GL library), which EGL does not load by itself.
+    gl_lib_ = dlopen("libOpenGL.so.0", RTLD_NOW | RTLD_GLOBAL);
+    if (!gl_lib_) return Fail(error, std::string("cannot load libOpenGL.so.0: ") + dlerror());
+    auto get_proc = Sym<PFNEGLGETPROCADDRESSPROC>(egl_lib_, "eglGetProcAddress");
+    auto initialize = Sym<PFNEGLINITIALIZEPROC>(egl_lib_, "eglInitialize");
+    auto choose_config = Sym<PFNEGLCHOOSECONFIGPROC>(egl_lib_, "eglChooseConfig");
+    auto bind_api = Sym<PFNEGLBINDAPIPROC>(egl_lib_, "eglBindAPI");
+    auto create_context = Sym<PFNEGLCREATECONTEXTPROC>(egl_lib_, "eglCreateContext");
+    auto make_current = Sym<PFNEGLMAKECURRENTPROC>(egl_lib_, "eglMakeCurrent");
+    egl_terminate_ = Sym<PFNEGLTERMINATEPROC>(egl_lib_, "eglTerminate");
+    egl_destroy_ = Sym<PFNEGLDESTROYCONTEXTPROC>(egl_lib_, "eglDestroyContext");
+    egl_make_current_ = make_current;
+    if (!get_proc || !initialize || !choose_config || !bind_api || !create_context ||
+        !make_current || !egl_terminate_ || !egl_destroy_) {
+      return Fail(error, "libEGL lacks core entry points");
+    }
+    // The default display needs X; the surfaceless Mesa platform needs nothing.
+    auto get_platform_display =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(get_proc("eglGetPlatformDisplayEXT"));
+    if (!get_platform_display) return Fail(error, "no eglGetPlatformDisplayEXT");
+    egl_display_ =
+        get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0;
+    EGLint minor = 0;
+    if (egl_display_ == EGL_NO_DISPLAY || !initialize(egl_display_, &major, &minor)) {
+      egl_display_ = EGL_NO_DISPLAY;
+      return Fail(error, "no surfaceless Mesa display");
+    }
+    const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    EGLConfig config = nullptr;
+    EGLint n = 0;
+    if (!choose_config(egl_display_, config_attribs, &config, 1, &n) || n < 1) {
+      return Fail(error, "no EGL config with desktop OpenGL");
+    }
+    // MuJoCo's renderer uses the compatibility profile (fixed function, display lists).
+    if (!bind_api(EGL_OPENGL_API)) return Fail(error, "eglBindAPI(EGL_OPENGL_API) failed");
+    egl_context_ = create_context(egl_display_, config, EGL_NO_CONTEXT, nullptr);
+    if (egl_context_ == EGL_NO_CONTEXT) return Fail(error, "eglCreateContext failed");
+    if (!make_current(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_context_)) {
+      return Fail(error, "eglMakeCurrent without surface failed");
+    }
+    backend_ = "egl";
+    return true;
+  }
+
+  bool MakeOsmesa(int width, int height, std::string* error) {
+    Release();
+    osmesa_lib_ = dlopen("libOSMesa.so.8", RTLD_NOW | RTLD_GLOBAL);
+    if (!osmesa_lib_) osmesa_lib_ = dlopen("libOSMesa.so", RTLD_NOW | RTLD_GLOBAL);
+    if (!osmesa_lib_) return Fail(error, std::string("cannot load libOSMesa: ") + dlerror());
+    using CreateFn = OSMesaContext (*)(GLenum, GLint, GLint, GLint, OSMesaContext);
+    using MakeCurrentFn = GLboolean (*)(OSMesaContext, void*, GLenum, GLsizei, GLsizei);
+    auto create = Sym<CreateFn>(osmesa_lib_, "OSMesaCreateContextExt");
+    auto make_current = Sym<MakeCurrentFn>(osmesa_lib_, "OSMesaMakeCurrent");
+    osmesa_destroy_ = Sym<void (*)(OSMesaContext)>(osmesa_lib_, "OSMesaDestroyContext");
+    if (!create || !make_current || !osmesa_destroy_) {
+      return Fail(error, "libOSMesa lacks core entry points");
+    }
+    osmesa_context_ = create(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!osmesa_context_) return Fail(error, "OSMesaCreateContextExt failed");
+    // OSMesa needs a client buffer even though MuJoCo renders into its own framebuffer object.
+    osmesa_buffer_.assign(static_cast<std::size_t>(width) * height * 4, 0);
+    if (!make_current(osmesa_context_, osmesa_buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+      return Fail(error, "OSMesaMakeCurrent failed");
+    }
+    backend_ = "osmesa";
+    return true;
+  }
+
+  bool Fail(std::string* error, const std::string& why) {
+    *error = why;
+    Release();
+    return false;
+  }
+
+  void Release() {
+    if (egl_display_ != EGL_NO_DISPLAY) {
+      egl_make_current_(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      if (egl_context_ != EGL_NO_CONTEXT) egl_destroy_(egl_display_, egl_context_);
+      egl_terminate_(egl_display_);
+    }
+    egl_display_ = EGL_NO_DISPLAY;
+    egl_context_ = EGL_NO_CONTEXT;
+    if (osmesa_context_) osmesa_destroy_(osmesa_context_);
+    osmesa_context_ = nullptr;
+    // The libraries stay loaded: MuJoCo may still hold function pointers into them.
+    backend_ = "";
+  }
+
+  const char* backend_ = "";
+  void* egl_lib_ = nullptr;
+  void* gl_lib_ = nullptr;
+  EGLDisplay egl_display_ = EGL_NO_DISPLAY;
+  EGLContext egl_context_ = EGL_NO_CONTEXT;
+  PFNEGLMAKECURRENTPROC egl_make_current_ = nullptr;
+  PFNEGLTERMINATEPROC egl_terminate_ = nullptr;
+  PFNEGLDESTROYCONTEXTPROC egl_destroy_ = nullptr;
+  void* osmesa_lib_ = nullptr;
+  OSMesaContext osmesa_context_ = nullptr;
+  void (*osmesa_destroy_)(OSMesaContext) = nullptr;
+  std::vector<unsigned char> osmesa_buffer_;
+};
+
+/// Loads an MJCF string through MuJoCo's in-memory file system.
+mjModel* LoadMjcfString(const std::string& xml, std::string* error) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* kName = "visual_model.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(xml.size())) != 0) {
+    *error = "cannot allocate the MJCF in MuJoCo's VFS";
+    return nullptr;
+  }
+  const int index = mj_findFileVFS(vfs.get(), kName);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char load_error[1000] = "";
+  mjModel* m = mj_loadXML(kName, vfs.get(), load_error, sizeof(load_error));
+  mj_deleteVFS(vfs.get());
+  if (!m) *error = std::string("visual MJCF does not load: ") + load_error;
+  return m;
+}
+
+/// X_WC of a MuJoCo camera in the optical convention (x right, y down, z forward).
+Pose3 OpticalPose(const mjData* d, int cam) {
+  Mat3 R_WM;  // MuJoCo camera frame: x right, y up, looks along -z
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R_WM(i, j) = d->cam_xmat[9 * cam + 3 * i + j];
+  }
+  Pose3 X_WC = Pose3::Identity();
+  X_WC.linear() = R_WM * Vec3(1.0, -1.0, -1.0).asDiagonal();
+  X_WC.translation() =
+      Vec3(d->cam_xpos[3 * cam], d->cam_xpos[3 * cam + 1], d->cam_xpos[3 * cam + 2]);
+  return X_WC;
+}
+
+}  // namespace
+
+CameraIntrinsics IntrinsicsFromFovy(int width, int height, double fovy) {
+  CameraIntrinsics k;
+  k.fy = 0.5 * height / std::tan(0.5 * fovy);
+  k.fx = k.fy;
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
+
+struct StereoRenderer::Impl {
+  GlContext gl;
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  mjvScene scn;
+  mjvOption opt;
+  mjrContext con;
+  bool scene_made = false;
+  bool context_made = false;
+  int cam_left = -1;
+  int cam_right = -1;
+  CameraConfig camera;
+  std::string error;
+  std::vector<std::uint8_t> rgb_flipped;
+  std::vector<float> depth_raw;
+
+  ~Impl() {
+    if (context_made) mjr_freeContext(&con);
+    if (scene_made) mjv_freeScene(&scn);
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+  }
+
+  /// Renders camera `cam` and reads its RGB (and depth if `depth` is not null), top row first.
+  void RenderCamera(int cam, std::vector<std::uint8_t>* rgb, std::vector<float>* depth) {
+    mjvCamera view;
+    mjv_defaultCamera(&view);
+    view.type = mjCAMERA_FIXED;
+    view.fixedcamid = cam;
+    mjv_updateScene(m, d, &opt, nullptr, &view, mjCAT_ALL, &scn);
+    const mjrRect viewport = {0, 0, camera.width, camera.height};
+    mjr_render(viewport, &scn, &con);
+    const auto w = static_cast<std::size_t>(camera.width);
+    const auto h = static_cast<std::size_t>(camera.height);
+    rgb_flipped.resize(w * h * 3);
+    depth_raw.resize(w * h);
+    mjr_readPixels(rgb_flipped.data(), depth ? depth_raw.data() : nullptr, viewport, &con);
+    // GL rows run bottom-up; flip to the usual top-down order.
+    rgb->resize(w * h * 3);
+    for (std::size_t r = 0; r < h; ++r) {
+      std::memcpy(rgb->data() + r * w * 3, rgb_flipped.data() + (h - 1 - r) * w * 3, w * 3);
+    }
+    if (!depth) return;
+    // Non-linear depth buffer value to metres along the optical axis.
+    const double extent = m->stat.extent;
+    const double zn = m->vis.map.znear * extent;
+    const double zf = m->vis.map.zfar * extent;
+    depth->resize(w * h);
+    for (std::size_t r = 0; r < h; ++r) {
+      const float* src = depth_raw.data() + (h - 1 - r) * w;
+      float* dst = depth->data() + r * w;
+      for (std::size_t c = 0; c < w; ++c) {
+        dst[c] = static_cast<float>(zn / (1.0 - src[c] * (1.0 - zn / zf)));
+      }
+    }
+  }
+};
+
+StereoRenderer::StereoRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+StereoRenderer::~StereoRenderer() = default;
+
+std::unique_ptr<StereoRenderer> StereoRenderer::Create(const std::string& visual_mjcf,
+                                                       const CameraConfig& camera,
+                                                       const Terrain* terrain, std::string* error) {
+  auto impl = std::make_unique<Impl>();
+  impl->camera = camera;
+  impl->m = LoadMjcfString(visual_mjcf, error);
+  if (!impl->m) return nullptr;
+  mjModel* m = impl->m;
+  impl->cam_left = mj_name2id(m, mjOBJ_CAMERA, kLeftCameraName);
+  impl->cam_right = mj_name2id(m, mjOBJ_CAMERA, kRightCameraName);
+  if (impl->cam_left < 0 || impl->cam_right < 0) {
+    *error = std::string("visual MJCF lacks camera '") +
+             (impl->cam_left < 0 ? kLeftCameraName : kRightCameraName) + "'";
+    return nullptr;
+  }
+  // The heights must be in the model before mjr_makeContext uploads the hfield mesh.
+  const int hfield = mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName);
+  if (terrain && hfield >= 0) {
+    if (m->hfield_nrow[hfield] != terrain->hfield.rows ||
+        m->hfield_ncol[hfield] != terrain->hfield.cols) {
+      *error = "hfield 'terrain' of the visual MJCF is not the terrain's grid";
+      return nullptr;
+    }
+    FillHeightfield(*terrain, m, hfield);
+  }
+  const double fovy_deg = camera.fovy * 180.0 / kPi;
+  m->cam_fovy[impl->cam_left] = fovy_deg;
+  m->cam_fovy[impl->cam_right] = fovy_deg;
+  m->vis.global.offwidth = camera.width;
+  m->vis.global.offheight = camera.height;
+  // No multisampling: faster in software GL, and depth stays a single surface per pixel.
+  m->vis.quality.offsamples = 0;
+  m->vis.map.znear = static_cast<float>(camera.near / m->stat.extent);
+  m->vis.map.zfar = static_cast<float>(camera.far / m->stat.extent);
+  impl->d = mj_makeData(m);
+
+  const char* preference = std::getenv("WEAVER_GL");
+  if (!impl->gl.Make(preference ? preference : "", camera.width, camera.height, error)) {
+    return nullptr;
+  }
+  mjv_defaultOption(&impl->opt);
+  impl->opt.geomgroup[kGrassGeomGroup] = 1;
+  mjv_defaultScene(&impl->scn);
+  mjv_makeScene(m, &impl->scn, m->ngeom + 200);
+  impl->scene_made = true;
+  impl->scn.flags[mjRND_SHADOW] = 0;
+  impl->scn.flags[mjRND_REFLECTION] = 0;
+  impl->scn.flags[mjRND_SKYBOX] = 0;
+  mjr_defaultContext(&impl->con);
+  mjr_makeContext(m, &impl->con, mjFONTSCALE_50);
+  impl->context_made = true;
+  mjr_setBuffer(mjFB_OFFSCREEN, &impl->con);
+  if (impl->con.currentBuffer != mjFB_OFFSCREEN || impl->con.offWidth < camera.width ||
+      impl->con.offHeight < camera.height) {
+    *error =
+        "offscreen framebuffer unavailable in the " + std::string(impl->gl.backend()) + " context";
+    return nullptr;
+  }
+  return std::unique_ptr<StereoRenderer>(new StereoRenderer(std::move(impl)));
+}
+
+bool StereoRenderer::Render(const double* qpos, int nq, StereoFrame* out) {
+  return Render(qpos, nq, 0.0, out);
+}
+
+bool StereoRenderer::Render(const double* qpos, int nq, double stamp, StereoFrame* out) {
+  Impl& s = *impl_;
+  if (nq != s.m->nq) {
+    s.error = "Render: nq " + std::to_string(nq) + " != visual model nq " + std::to_string(s.m->nq);
+    return false;
+  }
+  if (nq > 0) std::memcpy(s.d->qpos, qpos, sizeof(double) * static_cast<std::size_t>(nq));
+  mj_kinematics(s.m, s.d);
+  mj_comPos(s.m, s.d);
+  mj_camlight(s.m, s.d);
+  s.RenderCamera(s.cam_left, &out->left_rgb, &out->left_depth);
+  s.RenderCamera(s.cam_right, &out->right_rgb, nullptr);
+  out->width = s.camera.width;
+  out->height = s.camera.height;
+  out->stamp = stamp;
+  out->intrinsics = IntrinsicsFromFovy(s.camera.width, s.camera.height, s.camera.fovy);
+  out->X_WC_left = OpticalPose(s.d, s.cam_left);
+  out->X_WC_right = OpticalPose(s.d, s.cam_right);
+  return true;
+}
+
+const std::string& StereoRenderer::error() const { return impl_->error; }
+const char* StereoRenderer::backend() const { return impl_->gl.backend(); }
+const mjModel* StereoRenderer::model() const { return impl_->m; }
+
+}  // namespace weaver::sim

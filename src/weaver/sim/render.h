@@ -1,0 +1,97 @@
+#pragma once
+/// Headless rendering of the stereo pair (sec 3.1) from the visual model: the physics MJCF plus
+/// decoration (grass, see grass.h). The world copies the robot pose into it once per camera
+/// frame; only kinematics runs on the visual model.
+///
+/// GL context: OSMesa, falling back to EGL surfaceless (EGL_PLATFORM_SURFACELESS_MESA). Both are
+/// loaded at run time with dlopen, so nothing GL is linked; set WEAVER_GL=egl or WEAVER_GL=osmesa
+/// to force one. Without either, Create fails with a message and the rest of the simulator runs.
+/// (EGL makes a working context, but MuJoCo 2.2.2's GL loader rejects it, so it is second.)
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "weaver/common/types.h"
+#include "weaver/sim/camera_config.h"
+
+struct mjModel_;
+typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+
+namespace weaver::sim {
+
+struct Terrain;
+
+/// Names of the two cameras the visual MJCF must contain (fixed to the camera mount). MuJoCo
+/// cameras look along their -z axis with y up; the left one is at +baseline/2 along the mount's
+/// y axis (left of the robot), the right one at -baseline/2.
+inline constexpr const char* kLeftCameraName = "stereo_left";
+inline constexpr const char* kRightCameraName = "stereo_right";
+
+/// Pinhole intrinsics [px] in OpenCV convention: origin at the centre of the top-left pixel,
+/// u right, v down. Square pixels: fx = fy = (height / 2) / tan(fovy / 2); cx = (width - 1) / 2,
+/// cy = (height - 1) / 2.
+struct CameraIntrinsics {
+  double fx = 0.0;
+  double fy = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+};
+
+/// Intrinsics of a camera with the given image size and vertical field of view [rad].
+CameraIntrinsics IntrinsicsFromFovy(int width, int height, double fovy);
+
+/// One rendered stereo pair. Images are row-major, top row first (already flipped from GL).
+struct StereoFrame {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> left_rgb;   ///< width*height*3, RGB
+  std::vector<std::uint8_t> right_rgb;  ///< width*height*3, RGB
+  /// Depth of the left image [m] along the optical axis (z of C, not the ray length); the far
+  /// plane distance where nothing was hit.
+  std::vector<float> left_depth;
+  double stamp = 0.0;           ///< simulation time of the pose [s]
+  CameraIntrinsics intrinsics;  ///< same for both cameras
+  /// Camera poses in W at render time. C is the optical frame: x right, y down, z forward
+  /// (the MuJoCo camera frame rotated by pi about its x axis).
+  Pose3 X_WC_left = Pose3::Identity();
+  Pose3 X_WC_right = Pose3::Identity();
+};
+
+/// Renders stereo pairs of a visual model (MuJoCo `mjr_*`) offscreen.
+class StereoRenderer {
+ public:
+  /// Loads `visual_mjcf`, fills the hfield "terrain" from `terrain` (if given and present),
+  /// sizes the offscreen buffer to the camera, sets both cameras' fovy from `camera` and the
+  /// clip planes from camera.near / camera.far, turns shadows, reflections and skybox off and
+  /// shows the grass group. Returns nullptr and sets *error if the model does not load, a camera
+  /// is missing or no GL context can be made.
+  static std::unique_ptr<StereoRenderer> Create(const std::string& visual_mjcf,
+                                                const CameraConfig& camera, const Terrain* terrain,
+                                                std::string* error);
+  ~StereoRenderer();
+  StereoRenderer(const StereoRenderer&) = delete;
+  StereoRenderer& operator=(const StereoRenderer&) = delete;
+
+  /// Copies the generalised positions (nq must equal the visual model's nq) into the visual
+  /// model, runs kinematics and renders both cameras into *out (buffers are reused). stamp is
+  /// left at 0; the overload below sets it. False (see error()) on a size mismatch.
+  bool Render(const double* qpos, int nq, StereoFrame* out);
+  /// As above and sets out->stamp = stamp [s].
+  bool Render(const double* qpos, int nq, double stamp, StereoFrame* out);
+
+  /// Why the last Render returned false.
+  const std::string& error() const;
+  /// "egl" or "osmesa".
+  const char* backend() const;
+  /// The visual model (e.g. for nq or for checking what it contains).
+  const mjModel* model() const;
+
+ private:
+  struct Impl;
+  explicit StereoRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace weaver::sim

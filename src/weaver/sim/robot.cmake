@@ -1,0 +1,14 @@
+# Robot half of the sim module: MJCF generation, servos, sensors, power, world stepping.
+list(APPEND SIM_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/mjcf.cc
+  ${CMAKE_CURRENT_LIST_DIR}/servo.cc
+  ${CMAKE_CURRENT_LIST_DIR}/sensors.cc
+  ${CMAKE_CURRENT_LIST_DIR}/power.cc
+  ${CMAKE_CURRENT_LIST_DIR}/world.cc)
+list(APPEND SIM_TEST_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/robot_test_util.cc
+  ${CMAKE_CURRENT_LIST_DIR}/mjcf_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/servo_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/sensors_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/power_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/world_test.cc)

@@ -1,0 +1,78 @@
+#pragma once
+/// Terrain course description read from a scenario YAML file (DESIGN.md "Scenario files").
+/// Segments are laid end to end along +x of W from x = 0; the course is centred on y = 0.
+/// BuildTerrain (terrain.h) turns a Scenario into heights, grass and ground truth.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "weaver/common/types.h"
+
+namespace weaver::sim {
+
+/// Kind of ground of one segment.
+enum class SegmentType { kFlat, kSlope, kBlocks, kRough };
+
+/// Name of a segment type as written in scenario files ("flat", "slope", "blocks", "rough").
+const char* SegmentTypeName(SegmentType type);
+
+/// Grass over a segment: seen by cameras, not stood on, resists leg motion.
+struct GrassSpec {
+  double height = 0.25;    ///< blade height above the ground [m], range (0, 1.5]
+  double density = 400.0;  ///< blades per m^2, range [1, 20000]
+  double drag = 2.0;       ///< viscous drag on a leg link moving through grass [N s/m], [0, 100]
+};
+
+/// One segment of a course. Only the parameters of its type are meaningful.
+struct SegmentSpec {
+  std::string name;
+  SegmentType type = SegmentType::kFlat;
+  double length = 1.0;        ///< along x [m]
+  std::string surface;        ///< friction preset (see SurfaceFriction)
+  double friction = 1.0;      ///< sliding friction of `surface` [-]
+  double angle_deg = 0.0;     ///< slope: inclination of both ramps [deg]
+  double max_height = 0.0;    ///< blocks, rough: maximum height difference [m]
+  double block_size = 0.0;    ///< blocks: edge of the square block grid [m]
+  double feature_size = 0.0;  ///< rough: horizontal size of the bumps [m]
+  std::optional<GrassSpec> grass;
+};
+
+/// A whole course as read from its file.
+struct Scenario {
+  std::string name;
+  std::string source;   ///< file path, or "builtin:NAME"
+  double width = 0.91;  ///< course width [m]
+  std::uint32_t seed = 0;
+  std::vector<Vec2> waypoints;  ///< [m] in W
+  std::vector<SegmentSpec> segments;
+  /// Total length of the course [m].
+  double length() const;
+};
+
+/// Sliding friction coefficient of a surface preset, or nullopt for an unknown name.
+/// Presets: plastic 0.6, wood 0.7, concrete 0.9, soil 0.8, gravel 0.9, rubber 1.0.
+std::optional<double> SurfaceFriction(std::string_view surface);
+
+/// Names of the surface presets, comma separated (for messages).
+std::string SurfaceNames();
+
+/// Parses scenario YAML text strictly. Throws ConfigError (weaver/common/config.h) listing every
+/// problem (unknown key, missing key, wrong type, out-of-range value, unknown segment type or
+/// surface) with its key path (e.g. `segments[2].max_height`) and value; `source` names the file.
+Scenario ParseScenario(const std::string& text, const std::string& source);
+
+/// Loads a built-in course by name ("testbed", "grass") or a user's scenario file by path.
+/// An exact built-in name wins; write "./testbed" for a local file of that name.
+/// Throws ConfigError for an unreadable file or a bad scenario.
+Scenario LoadScenario(const std::string& name_or_path);
+
+/// Names of the built-in courses.
+std::vector<std::string> BuiltinScenarioNames();
+
+/// YAML text of a built-in course (embedded at build time), or empty if there is none.
+std::string_view BuiltinScenarioText(std::string_view name);
+
+}  // namespace weaver::sim

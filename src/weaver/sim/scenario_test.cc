@@ -1,0 +1,182 @@
+#include "weaver/sim/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "weaver/common/config.h"
+
+namespace weaver::sim {
+namespace {
+
+// Lengths in the built-in files are written with two decimals.
+constexpr double kLengthTol = 1e-9;
+
+const char* kGood = R"(
+name: test
+width: 1.0
+seed: 3
+waypoints: [[0, 0], [5, 0]]
+segments:
+  - {name: A, type: flat, length: 1.0, surface: wood}
+  - {name: B, type: slope, length: 1.0, angle_deg: 10}
+  - {name: C, type: blocks, length: 1.0, max_height: 0.2, block_size: 0.2}
+  - {name: D, type: rough, length: 1.0, max_height: 0.05, feature_size: 0.1,
+     grass: {height: 0.3, density: 100, drag: 1}}
+)";
+
+/// Parses `text` expecting a ConfigError; returns its full message.
+std::string ErrorOf(const std::string& text, const std::string& source = "bad.yaml") {
+  try {
+    ParseScenario(text, source);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ConfigError for:\n" << text;
+  return "";
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+TEST(Scenario, ParsesAllSegmentTypes) {
+  const Scenario s = ParseScenario(kGood, "good.yaml");
+  EXPECT_EQ(s.name, "test");
+  EXPECT_EQ(s.seed, 3u);
+  ASSERT_EQ(s.segments.size(), 4u);
+  EXPECT_EQ(s.segments[0].type, SegmentType::kFlat);
+  EXPECT_DOUBLE_EQ(s.segments[0].friction, *SurfaceFriction("wood"));
+  EXPECT_EQ(s.segments[1].type, SegmentType::kSlope);
+  EXPECT_DOUBLE_EQ(s.segments[1].angle_deg, 10.0);
+  EXPECT_EQ(s.segments[2].type, SegmentType::kBlocks);
+  EXPECT_DOUBLE_EQ(s.segments[2].block_size, 0.2);
+  EXPECT_EQ(s.segments[3].type, SegmentType::kRough);
+  ASSERT_TRUE(s.segments[3].grass.has_value());
+  EXPECT_DOUBLE_EQ(s.segments[3].grass->height, 0.3);
+  EXPECT_FALSE(s.segments[2].grass.has_value());
+  EXPECT_NEAR(s.length(), 4.0, kLengthTol);
+  ASSERT_EQ(s.waypoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.waypoints[1].x(), 5.0);
+}
+
+TEST(Scenario, BuiltinTestbedMatchesFigure11) {
+  const Scenario s = LoadScenario("testbed");
+  EXPECT_EQ(s.source, "builtin:testbed");
+  EXPECT_NEAR(s.length(), 8.6, kLengthTol);
+  EXPECT_DOUBLE_EQ(s.width, 0.91);
+  ASSERT_EQ(s.segments.size(), 7u);
+  const char* names = "ABCDEFG";
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(s.segments[i].name, std::string(1, names[i]));
+  EXPECT_EQ(s.segments[1].type, SegmentType::kSlope);
+  EXPECT_DOUBLE_EQ(s.segments[2].max_height, 0.226);
+  EXPECT_DOUBLE_EQ(s.segments[3].max_height, 0.056);
+  EXPECT_DOUBLE_EQ(s.segments[4].max_height, 0.022);
+  EXPECT_DOUBLE_EQ(s.segments[5].max_height, 0.144);
+  EXPECT_EQ(s.waypoints.size(), 2u);
+}
+
+TEST(Scenario, BuiltinGrassHasGrassOverBAndC) {
+  const Scenario s = LoadScenario("grass");
+  ASSERT_EQ(s.segments.size(), 3u);
+  EXPECT_EQ(s.segments[0].surface, "plastic");
+  EXPECT_FALSE(s.segments[0].grass.has_value());
+  ASSERT_TRUE(s.segments[1].grass.has_value());
+  ASSERT_TRUE(s.segments[2].grass.has_value());
+  EXPECT_GT(s.segments[1].max_height, s.segments[2].max_height);
+}
+
+TEST(Scenario, BuiltinNamesListed) {
+  const auto names = BuiltinScenarioNames();
+  EXPECT_NE(std::find(names.begin(), names.end(), "testbed"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "grass"), names.end());
+  EXPECT_TRUE(BuiltinScenarioText("nope").empty());
+}
+
+TEST(Scenario, LoadsUserFileByPath) {
+  const std::string path = ::testing::TempDir() + "/weaver_user_scenario.yaml";
+  std::ofstream(path) << kGood;
+  const Scenario s = LoadScenario(path);
+  EXPECT_EQ(s.source, path);
+  EXPECT_EQ(s.segments.size(), 4u);
+  std::remove(path.c_str());
+}
+
+TEST(Scenario, UnreadableFileNamesPathAndBuiltins) {
+  try {
+    LoadScenario("/nonexistent/course.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("/nonexistent/course.yaml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("testbed"), std::string::npos) << msg;
+  }
+}
+
+TEST(Scenario, UnknownKeyNamesPathAndValue) {
+  const std::string msg =
+      ErrorOf(Replace(kGood, "block_size: 0.2", "block_size: 0.2, colour: red"));
+  EXPECT_NE(msg.find("bad.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("segments[2].colour: unknown key (value 'red')"), std::string::npos) << msg;
+}
+
+TEST(Scenario, MissingKeyNamed) {
+  const std::string msg = ErrorOf(Replace(kGood, ", max_height: 0.05", ""));
+  EXPECT_NE(msg.find("segments[3].max_height: missing key"), std::string::npos) << msg;
+  EXPECT_NE(ErrorOf(Replace(kGood, "seed: 3\n", "")).find("seed: missing key"), std::string::npos);
+}
+
+TEST(Scenario, WrongTypeNamesValue) {
+  const std::string msg = ErrorOf(Replace(kGood, "angle_deg: 10", "angle_deg: steep"));
+  EXPECT_NE(msg.find("segments[1].angle_deg: expected a number [deg], got 'steep'"),
+            std::string::npos)
+      << msg;
+  const std::string msg2 = ErrorOf(Replace(kGood, "[5, 0]", "[5, x]"));
+  EXPECT_NE(msg2.find("waypoints[1][1]: expected a number [m], got 'x'"), std::string::npos)
+      << msg2;
+}
+
+TEST(Scenario, OutOfRangeNamesValueAndRange) {
+  const std::string msg = ErrorOf(Replace(kGood, "max_height: 0.2,", "max_height: 0.9,"));
+  EXPECT_NE(msg.find("segments[2].max_height: value '0.9' is out of range [0.001, 0.5] m"),
+            std::string::npos)
+      << msg;
+}
+
+TEST(Scenario, UnknownSegmentTypeAndSurface) {
+  const std::string msg = ErrorOf(Replace(kGood, "type: slope", "type: stairs"));
+  EXPECT_NE(msg.find("segments[1].type: value 'stairs' is not one of"), std::string::npos) << msg;
+  const std::string msg2 = ErrorOf(Replace(kGood, "surface: wood", "surface: ice"));
+  EXPECT_NE(msg2.find("segments[0].surface: value 'ice' is not one of"), std::string::npos) << msg2;
+}
+
+TEST(Scenario, ReportsAllProblemsAtOnce) {
+  std::string text = Replace(kGood, "width: 1.0", "width: -1");
+  text = Replace(text, "drag: 1", "drag: lots");
+  text = Replace(text, "length: 1.0, surface", "length: 0, surface");
+  try {
+    ParseScenario(text, "many.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.problems().size(), 3u) << e.what();
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("width: value '-1'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("segments[3].grass.drag: expected a number"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("segments[0].length: value '0'"), std::string::npos) << msg;
+  }
+}
+
+TEST(Scenario, DuplicateSegmentNameAndSyntaxError) {
+  const std::string msg = ErrorOf(Replace(kGood, "{name: B,", "{name: A,"));
+  EXPECT_NE(msg.find("segments[1].name: value 'A' is used by another segment"), std::string::npos)
+      << msg;
+  EXPECT_NE(ErrorOf("name: [unclosed").find("YAML syntax error"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace weaver::sim

@@ -1,0 +1,167 @@
+#pragma once
+/// Configuration of the simulated robot: physics, servo bus, sensors, power and the fall rule.
+/// YAML section "sim" with sub-sections "physics", "sensors", "power" and "fall".
+
+#include <array>
+#include <cmath>
+
+#include "weaver/common/config.h"
+
+namespace weaver::sim {
+
+/// MuJoCo physics settings (../shared/notes/simulation.md: Euler, pyramidal cone and the
+/// Newton solver give the best throughput with a stable stance).
+struct PhysicsConfig {
+  double timestep = 0.002;         ///< physics step [s]
+  double control_rate = 100.0;     ///< controller tick; servo goals held between ticks [Hz]
+  int solver_iterations = 50;      ///< Newton iterations (uses 1-3 in practice)
+  double solver_tolerance = 1e-8;  ///< Newton solver tolerance [-]
+  double foot_friction = 1.0;      ///< rubber foot sliding friction where no segment sets one [-]
+  int max_contacts = 400;          ///< MuJoCo nconmax; a full list is a warning and fails the run
+  int max_constraint_rows = 1600;  ///< MuJoCo njmax; mjData holds 12 njmax^2 bytes
+  std::array<double, 2> start_xy = {0.5, 0.0};  ///< start position of the body in W [m]
+  double start_yaw = 0.0;                       ///< start heading in W [rad]
+  double start_clearance = 0.003;  ///< feet start this far above the highest ground below them [m]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("timestep", timestep, {"s", {1e-4, 0.01}, "physics step (Euler integrator)"});
+    v.Field("control_rate", control_rate,
+            {"Hz", {1.0, 1000.0}, "controller tick; a multiple of the physics step"});
+    v.Field("solver_iterations", solver_iterations, {"-", {1, 1000}, "Newton solver iterations"});
+    v.Field("solver_tolerance", solver_tolerance, {"-", {0.0, 1e-2}, "Newton solver tolerance"});
+    v.Field("foot_friction", foot_friction,
+            {"-", {0.0, 5.0}, "foot friction where no terrain segment sets one"});
+    v.Field("max_contacts", max_contacts, {"-", {10, 100000}, "contact list size (nconmax)"});
+    v.Field("max_constraint_rows", max_constraint_rows,
+            {"-", {40, 400000}, "constraint rows (njmax)"});
+    v.Field("start_xy", start_xy, {"m", {-100.0, 100.0}, "start position of the body in W"});
+    v.Field("start_yaw", start_yaw, {"rad", {-3.15, 3.15}, "start heading in W"});
+    v.Field("start_clearance", start_clearance,
+            {"m", {0.0, 0.1}, "initial gap between feet and ground"});
+  }
+  void Check(ConfigProblems& problems) const {
+    const double ratio = 1.0 / (control_rate * timestep);
+    if (std::lround(ratio) < 1 || std::abs(ratio - static_cast<double>(std::lround(ratio))) > 1e-6)
+      problems.Add("control_rate", "control period must be a whole number of physics steps");
+  }
+};
+
+/// IMU model (Microstrain GX3, Table 1: 100 Hz). The IMU sits on the camera mount, axes along B.
+struct ImuConfig {
+  double rate = 100.0;            ///< [Hz]
+  double attitude_noise = 0.003;  ///< std of each attitude error angle [rad] (chosen)
+  double gyro_noise = 0.005;      ///< white noise std per axis [rad/s] (chosen)
+  double gyro_bias = 0.002;       ///< std of the constant per-run bias per axis [rad/s] (chosen)
+  double accel_noise = 0.05;      ///< white noise std per axis [m/s^2] (chosen)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("rate", rate, {"Hz", {1.0, 1000.0}, "IMU output rate (Table 1: 100 Hz)"});
+    v.Field("attitude_noise", attitude_noise, {"rad", {0.0, 1.0}, "attitude error std per axis"});
+    v.Field("gyro_noise", gyro_noise, {"rad/s", {0.0, 1.0}, "gyro white noise std"});
+    v.Field("gyro_bias", gyro_bias, {"rad/s", {0.0, 1.0}, "std of the per-run constant gyro bias"});
+    v.Field("accel_noise", accel_noise, {"m/s^2", {0.0, 10.0}, "accelerometer white noise std"});
+  }
+};
+
+/// Servo bus readings (sec 3.1: two buses, 50 Hz in total). Legs 1-3 on bus 1, 4-6 on bus 2;
+/// bus 2 is read half a period after bus 1.
+struct JointSensorConfig {
+  double rate = 50.0;           ///< read rate of every joint [Hz]
+  int counts_per_rev = 4096;    ///< encoder resolution [counts/rev]
+  double current_noise = 0.02;  ///< current reading noise std [A] (chosen)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("rate", rate,
+            {"Hz", {1.0, 1000.0}, "joint position/current read rate (sec 3.1: 50 Hz)"});
+    v.Field("counts_per_rev", counts_per_rev, {"counts", {16, 1 << 20}, "encoder resolution"});
+    v.Field("current_noise", current_noise, {"A", {0.0, 5.0}, "joint current noise std"});
+  }
+};
+
+/// On-board voltage and current sensor (Table 1: 20 Hz). A reading is the mean over its period.
+struct PowerSensorConfig {
+  double rate = 20.0;           ///< [Hz]
+  double voltage_noise = 0.02;  ///< [V] (chosen)
+  double current_noise = 0.02;  ///< [A] (chosen)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("rate", rate, {"Hz", {1.0, 1000.0}, "supply voltage/current rate (Table 1: 20 Hz)"});
+    v.Field("voltage_noise", voltage_noise, {"V", {0.0, 5.0}, "voltage reading noise std"});
+    v.Field("current_noise", current_noise, {"A", {0.0, 5.0}, "current reading noise std"});
+  }
+};
+
+/// All sensors. The ground-truth pose (total station, sec 5.1: 4 Hz) is noise-free.
+struct SensorsConfig {
+  ImuConfig imu;
+  JointSensorConfig joints;
+  PowerSensorConfig power;
+  double ground_truth_rate = 4.0;  ///< [Hz]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Section("imu", imu, "inertial measurement unit");
+    v.Section("joints", joints, "servo bus: encoders and currents");
+    v.Section("power", power, "supply voltage and current sensor");
+    v.Field("ground_truth_rate", ground_truth_rate,
+            {"Hz", {0.1, 1000.0}, "ground-truth pose rate (sec 5.1: 4 Hz)"});
+  }
+};
+
+/// Electrical power model (sec 5.4): computers plus servos through a regulator from the battery.
+struct PowerConfig {
+  double battery_voltage = 25.9;      ///< 7-cell LiPo (Table 1), held constant [V]
+  int computers = 2;                  ///< on-board PCs (Table 1) [-]
+  double computer_power = 50.0;       ///< per PC (sec 5.4: about 50 W) [W]
+  double servo_bus_voltage = 12.0;    ///< regulated servo supply (chosen: MX rated voltage) [V]
+  double regulator_efficiency = 0.9;  ///< battery-to-servo-bus DC-DC efficiency (chosen) [-]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("battery_voltage", battery_voltage,
+            {"V", {1.0, 100.0}, "battery voltage (Table 1: 25.9 V)"});
+    v.Field("computers", computers, {"-", {0, 8}, "number of on-board PCs"});
+    v.Field("computer_power", computer_power,
+            {"W", {0.0, 500.0}, "power of one PC (sec 5.4: ~50 W)"});
+    v.Field("servo_bus_voltage", servo_bus_voltage,
+            {"V", {1.0, 48.0}, "servo supply; scales stall torque and no-load speed"});
+    v.Field("regulator_efficiency", regulator_efficiency,
+            {"-", {0.1, 1.0}, "battery to servo bus efficiency"});
+  }
+};
+
+/// When a run counts as fallen.
+struct FallConfig {
+  double max_tilt = 1.0;          ///< angle between z_B and z_W [rad]
+  double min_body_height = 0.05;  ///< body origin above the ground below it [m]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("max_tilt", max_tilt,
+            {"rad", {0.05, 3.15}, "tilt of z_B from vertical that counts as a fall"});
+    v.Field("min_body_height", min_body_height,
+            {"m", {0.0, 0.5}, "body origin height above ground that counts as a fall"});
+  }
+};
+
+/// The simulated robot (YAML section "sim").
+struct SimConfig {
+  PhysicsConfig physics;
+  SensorsConfig sensors;
+  PowerConfig power;
+  FallConfig fall;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Section("physics", physics, "MuJoCo settings");
+    v.Section("sensors", sensors, "sensor rates and noise");
+    v.Section("power", power, "electrical power model");
+    v.Section("fall", fall, "fall detection");
+  }
+};
+
+}  // namespace weaver::sim

@@ -1,0 +1,316 @@
+#include "weaver/sim/terrain.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+
+#include "weaver/common/check.h"
+#include "weaver/sim/hfield.h"
+#include "weaver/sim/scenario.h"
+
+namespace weaver::sim {
+namespace {
+
+/// Uniform in [0, 1) from the raw 32-bit output (std::mt19937 is specified by the standard, the
+/// distributions are not, so this keeps terrains identical across standard libraries).
+double Uniform01(std::mt19937& rng) { return static_cast<double>(rng()) * 0x1p-32; }
+
+/// Grid index range [begin, end) of the samples whose coordinate lies in [lo, hi).
+struct IndexRange {
+  int begin = 0;
+  int end = 0;
+};
+IndexRange SamplesIn(double lo, double hi, double origin, double spacing, int count) {
+  // A small tolerance keeps samples that sit exactly on a boundary on the same side every time.
+  constexpr double kEps = 1e-9;
+  IndexRange r;
+  r.begin = std::clamp(static_cast<int>(std::ceil((lo - origin) / spacing - kEps)), 0, count);
+  r.end = std::clamp(static_cast<int>(std::ceil((hi - origin) / spacing - kEps)), 0, count);
+  return r;
+}
+
+double SmoothStep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+void FillSlope(const SegmentSpec& s, double x_begin, const IndexRange& cols, Heightfield* hf) {
+  const double rise = std::tan(s.angle_deg * kPi / 180.0);
+  const double x_end = x_begin + s.length;
+  for (int c = cols.begin; c < cols.end; ++c) {
+    const double x = hf->x_min + c * hf->spacing;
+    const double z = rise * std::max(0.0, std::min(x - x_begin, x_end - x));
+    for (int r = 0; r < hf->rows; ++r) hf->heights[r * hf->cols + c] = z;
+  }
+}
+
+void FillBlocks(const SegmentSpec& s, double x_begin, double width, const IndexRange& cols,
+                const IndexRange& rows, std::mt19937& rng, Heightfield* hf) {
+  const int nx = std::max(1, static_cast<int>(std::ceil(s.length / s.block_size - 1e-9)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(width / s.block_size - 1e-9)));
+  std::vector<double> block(static_cast<std::size_t>(nx * ny));
+  for (double& b : block) b = s.max_height * Uniform01(rng);
+  // Pin the extremes so the segment's maximum height difference is exactly max_height.
+  *std::min_element(block.begin(), block.end()) = 0.0;
+  *std::max_element(block.begin(), block.end()) = s.max_height;
+  const double y_begin = -0.5 * width;
+  for (int r = rows.begin; r < rows.end; ++r) {
+    const double y = hf->y_min + r * hf->spacing;
+    const int by = std::clamp(static_cast<int>((y - y_begin) / s.block_size), 0, ny - 1);
+    for (int c = cols.begin; c < cols.end; ++c) {
+      const double x = hf->x_min + c * hf->spacing;
+      const int bx = std::clamp(static_cast<int>((x - x_begin) / s.block_size), 0, nx - 1);
+      hf->heights[r * hf->cols + c] = block[static_cast<std::size_t>(by * nx + bx)];
+    }
+  }
+}
+
+void FillRough(const SegmentSpec& s, double x_begin, double width, const IndexRange& cols,
+               const IndexRange& rows, std::mt19937& rng, Heightfield* hf) {
+  const int nc = cols.end - cols.begin;
+  const int nr = rows.end - rows.begin;
+  if (nc <= 0 || nr <= 0) return;
+  std::vector<double> f(static_cast<std::size_t>(nc * nr), 0.0);
+  const double sigma = 0.5 * s.feature_size;
+  const double reach = 3.0 * sigma;
+  // Bump centres also fall a little outside the segment so its borders are as rough as its middle.
+  const double area = (s.length + 2.0 * sigma) * (width + 2.0 * sigma);
+  const int bumps =
+      std::max(1, static_cast<int>(std::ceil(3.0 * area / (s.feature_size * s.feature_size))));
+  for (int b = 0; b < bumps; ++b) {
+    const double cx = x_begin - sigma + (s.length + 2.0 * sigma) * Uniform01(rng);
+    const double cy = -0.5 * width - sigma + (width + 2.0 * sigma) * Uniform01(rng);
+    const double amp = 2.0 * Uniform01(rng) - 1.0;
+    const IndexRange bc = SamplesIn(cx - reach, cx + reach, hf->x_min, hf->spacing, hf->cols);
+    const IndexRange br = SamplesIn(cy - reach, cy + reach, hf->y_min, hf->spacing, hf->rows);
+    for (int r = std::max(br.begin, rows.begin); r < std::min(br.end, rows.end); ++r) {
+      const double dy = hf->y_min + r * hf->spacing - cy;
+      for (int c = std::max(bc.begin, cols.begin); c < std::min(bc.end, cols.end); ++c) {
+        const double dx = hf->x_min + c * hf->spacing - cx;
+        f[static_cast<std::size_t>((r - rows.begin) * nc + (c - cols.begin))] +=
+            amp * std::exp(-(dx * dx + dy * dy) / (2.0 * sigma * sigma));
+      }
+    }
+  }
+  // Normalise to [0, 1], fade to 0 towards both segment ends (no steps onto the neighbours),
+  // then rescale so that max - min over the segment is exactly max_height.
+  const auto [lo_it, hi_it] = std::minmax_element(f.begin(), f.end());
+  const double lo = *lo_it;
+  const double span = std::max(*hi_it - lo, 1e-12);
+  const double x_end = x_begin + s.length;
+  const double fade = std::min(s.feature_size, 0.5 * s.length);
+  for (int r = 0; r < nr; ++r) {
+    for (int c = 0; c < nc; ++c) {
+      const double x = hf->x_min + (c + cols.begin) * hf->spacing;
+      const double w = SmoothStep(std::min(x - x_begin, x_end - x) / fade);
+      double& v = f[static_cast<std::size_t>(r * nc + c)];
+      v = w * (v - lo) / span;
+    }
+  }
+  const auto [g_lo, g_hi] = std::minmax_element(f.begin(), f.end());
+  const double g_min = *g_lo;
+  const double scale = s.max_height / std::max(*g_hi - g_min, 1e-12);
+  for (int r = 0; r < nr; ++r) {
+    for (int c = 0; c < nc; ++c) {
+      hf->heights[(r + rows.begin) * hf->cols + (c + cols.begin)] =
+          scale * (f[static_cast<std::size_t>(r * nc + c)] - g_min);
+    }
+  }
+}
+
+/// Max height difference and RMS distance from the least-squares plane z = a + b x + c y of the
+/// samples in the given ranges.
+void MeasureRelief(const Heightfield& hf, const IndexRange& cols, const IndexRange& rows,
+                   SegmentInfo* info) {
+  double z_min = std::numeric_limits<double>::infinity();
+  double z_max = -z_min;
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+  // Coordinates relative to the segment centre keep the normal equations well conditioned.
+  const double x0 = hf.x_min + 0.5 * (cols.begin + cols.end - 1) * hf.spacing;
+  const double y0 = hf.y_min + 0.5 * (rows.begin + rows.end - 1) * hf.spacing;
+  for (int r = rows.begin; r < rows.end; ++r) {
+    for (int c = cols.begin; c < cols.end; ++c) {
+      const double z = hf.heights[r * hf.cols + c];
+      z_min = std::min(z_min, z);
+      z_max = std::max(z_max, z);
+      const Eigen::Vector3d a(1.0, hf.x_min + c * hf.spacing - x0, hf.y_min + r * hf.spacing - y0);
+      ata += a * a.transpose();
+      atz += a * z;
+    }
+  }
+  const int n = (cols.end - cols.begin) * (rows.end - rows.begin);
+  if (n <= 0) return;
+  info->max_height = z_max - z_min;
+  const Eigen::Vector3d plane = ata.ldlt().solve(atz);
+  double sum_sq = 0.0;
+  for (int r = rows.begin; r < rows.end; ++r) {
+    for (int c = cols.begin; c < cols.end; ++c) {
+      const Eigen::Vector3d a(1.0, hf.x_min + c * hf.spacing - x0, hf.y_min + r * hf.spacing - y0);
+      const double e = hf.heights[r * hf.cols + c] - a.dot(plane);
+      sum_sq += e * e;
+    }
+  }
+  info->roughness = std::sqrt(sum_sq / n);
+}
+
+}  // namespace
+
+double Heightfield::HeightAt(double x, double y) const {
+  if (rows <= 0 || cols <= 0) return 0.0;
+  const double u = std::clamp((x - x_min) / spacing, 0.0, static_cast<double>(cols - 1));
+  const double v = std::clamp((y - y_min) / spacing, 0.0, static_cast<double>(rows - 1));
+  const int c = std::min(static_cast<int>(u), std::max(cols - 2, 0));
+  const int r = std::min(static_cast<int>(v), std::max(rows - 2, 0));
+  const int c1 = std::min(c + 1, cols - 1);
+  const int r1 = std::min(r + 1, rows - 1);
+  const double tu = u - c;
+  const double tv = v - r;
+  const double z00 = heights[r * cols + c];
+  const double z01 = heights[r * cols + c1];
+  const double z10 = heights[r1 * cols + c];
+  const double z11 = heights[r1 * cols + c1];
+  return (1 - tv) * ((1 - tu) * z00 + tu * z01) + tv * ((1 - tu) * z10 + tu * z11);
+}
+
+double Heightfield::MinHeight() const {
+  return heights.empty() ? 0.0 : *std::min_element(heights.begin(), heights.end());
+}
+
+double Heightfield::MaxHeight() const {
+  return heights.empty() ? 0.0 : *std::max_element(heights.begin(), heights.end());
+}
+
+int Terrain::SegmentAt(double x) const {
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const bool last = i + 1 == segments.size();
+    if (x >= segments[i].x_begin && (x < segments[i].x_end || (last && x == segments[i].x_end))) {
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+const GrassPatch* Terrain::GrassAt(double x) const {
+  for (const auto& g : grass) {
+    if (x >= g.x_begin && x < g.x_end) return &g;
+  }
+  return nullptr;
+}
+
+Terrain BuildTerrain(const Scenario& scenario, double spacing) {
+  if (!(spacing >= 0.002 && spacing <= 0.1)) {
+    throw std::invalid_argument("BuildTerrain: spacing " + std::to_string(spacing) +
+                                " m is outside [0.002, 0.1] m");
+  }
+  Terrain t;
+  t.name = scenario.name;
+  t.width = scenario.width;
+  t.waypoints = scenario.waypoints;
+  t.seed = scenario.seed;
+  Heightfield& hf = t.hfield;
+  hf.spacing = spacing;
+  hf.x_min = -kCourseMarginX;
+  hf.y_min = -(0.5 * scenario.width + kCourseMarginY);
+  hf.cols = static_cast<int>(std::ceil((scenario.length() + 2.0 * kCourseMarginX) / spacing)) + 1;
+  hf.rows = static_cast<int>(std::ceil((scenario.width + 2.0 * kCourseMarginY) / spacing)) + 1;
+  hf.heights.assign(static_cast<std::size_t>(hf.rows * hf.cols), 0.0);
+
+  const IndexRange course_rows =
+      SamplesIn(-0.5 * scenario.width, 0.5 * scenario.width + 1e-9, hf.y_min, spacing, hf.rows);
+  double x = 0.0;
+  for (std::size_t i = 0; i < scenario.segments.size(); ++i) {
+    const SegmentSpec& s = scenario.segments[i];
+    const IndexRange cols = SamplesIn(x, x + s.length, hf.x_min, spacing, hf.cols);
+    // One stream per segment: editing a segment does not change the others.
+    std::seed_seq seq{scenario.seed, static_cast<std::uint32_t>(i)};
+    std::mt19937 rng(seq);
+    switch (s.type) {
+      case SegmentType::kFlat:
+        break;
+      case SegmentType::kSlope:
+        FillSlope(s, x, cols, &hf);
+        break;
+      case SegmentType::kBlocks:
+        FillBlocks(s, x, scenario.width, cols, course_rows, rng, &hf);
+        break;
+      case SegmentType::kRough:
+        FillRough(s, x, scenario.width, cols, course_rows, rng, &hf);
+        break;
+    }
+    SegmentInfo info;
+    info.name = s.name;
+    info.type = SegmentTypeName(s.type);
+    info.x_begin = x;
+    info.x_end = x + s.length;
+    info.friction = s.friction;
+    info.has_grass = s.grass.has_value();
+    MeasureRelief(hf, cols, course_rows, &info);
+    t.segments.push_back(info);
+    if (s.grass) {
+      t.grass.push_back(
+          {info.x_begin, info.x_end, s.grass->height, s.grass->density, s.grass->drag});
+    }
+    x += s.length;
+  }
+  return t;
+}
+
+HfieldPlacement PlaceHeightfield(const Heightfield& hf) {
+  // MuJoCo needs a positive elevation even for a flat course.
+  constexpr double kMinElevation = 1e-3;
+  constexpr double kBase = 0.1;
+  HfieldPlacement p;
+  p.radius_x = 0.5 * (hf.cols - 1) * hf.spacing;
+  p.radius_y = 0.5 * (hf.rows - 1) * hf.spacing;
+  p.elevation_z = std::max(hf.MaxHeight() - hf.MinHeight(), kMinElevation);
+  p.base_z = kBase;
+  p.p_WG = Vec3(hf.x_min + p.radius_x, hf.y_min + p.radius_y, hf.MinHeight());
+  return p;
+}
+
+std::string HeightfieldAssetMjcf(const Terrain& terrain) {
+  const HfieldPlacement p = PlaceHeightfield(terrain.hfield);
+  char buf[1024];
+  // Random light dots on a dark soil colour: enough texture for stereo block matching.
+  std::snprintf(buf, sizeof(buf),
+                "<hfield name=\"%s\" nrow=\"%d\" ncol=\"%d\" size=\"%.6f %.6f %.6f %.6f\"/>\n"
+                "<texture name=\"terrain_tex\" type=\"2d\" builtin=\"flat\" width=\"512\" "
+                "height=\"512\" rgb1=\"0.45 0.38 0.3\" rgb2=\"0.45 0.38 0.3\" mark=\"random\" "
+                "random=\"0.25\" markrgb=\"0.95 0.92 0.85\"/>\n"
+                "<material name=\"%s\" texture=\"terrain_tex\" texrepeat=\"%.3f %.3f\" "
+                "texuniform=\"true\"/>\n",
+                kTerrainHfieldName, terrain.hfield.rows, terrain.hfield.cols, p.radius_x,
+                p.radius_y, p.elevation_z, p.base_z, kTerrainMaterialName, 1.0, 1.0);
+  return buf;
+}
+
+std::string HeightfieldGeomMjcf(const Terrain& terrain, const std::string& attributes) {
+  const HfieldPlacement p = PlaceHeightfield(terrain.hfield);
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "<geom name=\"%s\" type=\"hfield\" hfield=\"%s\" material=\"%s\" "
+                "pos=\"%.6f %.6f %.6f\" ",
+                kTerrainHfieldName, kTerrainHfieldName, kTerrainMaterialName, p.p_WG.x(),
+                p.p_WG.y(), p.p_WG.z());
+  return std::string(buf) + attributes + "/>\n";
+}
+
+void FillHeightfield(const Terrain& terrain, mjModel* m, int hfield_id) {
+  const Heightfield& hf = terrain.hfield;
+  WEAVER_CHECK(hfield_id >= 0 && hfield_id < m->nhfield);
+  WEAVER_CHECK(m->hfield_nrow[hfield_id] == hf.rows && m->hfield_ncol[hfield_id] == hf.cols);
+  const HfieldPlacement p = PlaceHeightfield(hf);
+  const double z0 = hf.MinHeight();
+  float* data = m->hfield_data + m->hfield_adr[hfield_id];
+  // Both grids are row-major with row 0 at the lowest y, so the samples copy one to one.
+  for (std::size_t i = 0; i < hf.heights.size(); ++i) {
+    data[i] = static_cast<float>((hf.heights[i] - z0) / p.elevation_z);
+  }
+}
+
+}  // namespace weaver::sim

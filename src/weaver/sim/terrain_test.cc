@@ -1,0 +1,174 @@
+#include "weaver/sim/terrain.h"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "weaver/sim/hfield.h"
+#include "weaver/sim/scenario.h"
+
+namespace weaver::sim {
+namespace {
+
+// Blocks are pinned to max_height exactly; the task allows 1 mm.
+constexpr double kBlockHeightTol = 1e-3;
+// Rough relief is rescaled to max_height exactly; only rounding remains.
+constexpr double kRoughHeightTol = 1e-9;
+// Bilinear interpolation reproduces grid samples up to rounding.
+constexpr double kGridTol = 1e-12;
+
+const Terrain& Testbed() {
+  static const Terrain t = BuildTerrain(LoadScenario("testbed"));
+  return t;
+}
+
+TEST(Terrain, SegmentsMatchScenario) {
+  const Scenario s = LoadScenario("testbed");
+  const Terrain& t = Testbed();
+  ASSERT_EQ(t.segments.size(), s.segments.size());
+  double x = 0.0;
+  for (std::size_t i = 0; i < s.segments.size(); ++i) {
+    EXPECT_NEAR(t.segments[i].x_begin, x, 1e-9);
+    x += s.segments[i].length;
+    EXPECT_NEAR(t.segments[i].x_end, x, 1e-9);
+    EXPECT_EQ(t.segments[i].name, s.segments[i].name);
+    EXPECT_EQ(t.segments[i].type, SegmentTypeName(s.segments[i].type));
+  }
+  EXPECT_NEAR(t.length(), 8.6, 1e-9);
+  EXPECT_EQ(t.waypoints.size(), 2u);
+}
+
+TEST(Terrain, ReliefHeightsMatchScenario) {
+  const Terrain& t = Testbed();
+  EXPECT_NEAR(t.segments[2].max_height, 0.226, kBlockHeightTol);  // C blocks
+  EXPECT_NEAR(t.segments[3].max_height, 0.056, kRoughHeightTol);  // D
+  EXPECT_NEAR(t.segments[4].max_height, 0.022, kRoughHeightTol);  // E
+  EXPECT_NEAR(t.segments[5].max_height, 0.144, kRoughHeightTol);  // F
+  EXPECT_EQ(t.segments[0].max_height, 0.0);
+  EXPECT_EQ(t.segments[0].roughness, 0.0);
+  // Rougher segments have a larger RMS roughness.
+  EXPECT_GT(t.segments[5].roughness, t.segments[3].roughness);
+  EXPECT_GT(t.segments[3].roughness, t.segments[4].roughness);
+  EXPECT_GT(t.segments[4].roughness, 0.0);
+}
+
+TEST(Terrain, SlopeRisesThenFalls) {
+  const Terrain& t = Testbed();
+  const SegmentInfo& b = t.segments[1];
+  const double rise = std::tan(10.0 * kPi / 180.0);
+  const double mid = 0.5 * (b.x_begin + b.x_end);
+  EXPECT_NEAR(t.hfield.HeightAt(mid, 0.0), rise * 0.5 * (b.x_end - b.x_begin), 1e-9);
+  EXPECT_NEAR(t.hfield.HeightAt(b.x_begin + 0.3, 0.1), rise * 0.3, 1e-9);
+  EXPECT_NEAR(t.hfield.HeightAt(b.x_end - 0.2, -0.2), rise * 0.2, 1e-9);
+  EXPECT_NEAR(b.max_height, rise * 0.8, 1e-9);
+}
+
+TEST(Terrain, MarginsAreFlatAndCoverTheCourse) {
+  const Terrain& t = Testbed();
+  const Heightfield& h = t.hfield;
+  EXPECT_LE(h.x_min, -kCourseMarginX + 1e-9);
+  EXPECT_GE(h.x_min + (h.cols - 1) * h.spacing, t.length() + kCourseMarginX - 1e-9);
+  EXPECT_LE(h.y_min, -0.5 * t.width - kCourseMarginY + 1e-9);
+  EXPECT_EQ(h.HeightAt(-1.0, 0.0), 0.0);
+  EXPECT_EQ(h.HeightAt(t.length() + 1.0, 0.0), 0.0);
+  EXPECT_EQ(h.HeightAt(6.0, 0.5 * t.width + 0.2), 0.0);  // beside rough F
+  EXPECT_GT(h.MaxHeight(), 0.2);
+}
+
+TEST(Terrain, DeterministicPerSeed) {
+  Scenario s = LoadScenario("testbed");
+  const Terrain a = BuildTerrain(s);
+  EXPECT_EQ(a.hfield.heights, Testbed().hfield.heights);
+  s.seed += 1;
+  const Terrain b = BuildTerrain(s);
+  EXPECT_NE(a.hfield.heights, b.hfield.heights);
+  // Flat and slope segments do not depend on the seed.
+  EXPECT_EQ(a.hfield.HeightAt(2.0, 0.1), b.hfield.HeightAt(2.0, 0.1));
+}
+
+TEST(Terrain, HeightAtInterpolatesGrid) {
+  const Heightfield& h = Testbed().hfield;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> row(0, h.rows - 2);
+  std::uniform_int_distribution<int> col(0, h.cols - 2);
+  for (int k = 0; k < 500; ++k) {
+    const int r = row(rng);
+    const int c = col(rng);
+    const double x = h.x_min + c * h.spacing;
+    const double y = h.y_min + r * h.spacing;
+    const double z00 = h.heights[r * h.cols + c];
+    EXPECT_NEAR(h.HeightAt(x, y), z00, kGridTol);
+    // Midpoint of a cell: mean of its four corners.
+    const double mean =
+        0.25 * (z00 + h.heights[r * h.cols + c + 1] + h.heights[(r + 1) * h.cols + c] +
+                h.heights[(r + 1) * h.cols + c + 1]);
+    EXPECT_NEAR(h.HeightAt(x + 0.5 * h.spacing, y + 0.5 * h.spacing), mean, kGridTol);
+  }
+  // Clamped outside the grid.
+  EXPECT_EQ(h.HeightAt(-100.0, -100.0), h.heights[0]);
+}
+
+TEST(Terrain, SegmentAtAndGrassAt) {
+  const Terrain& t = Testbed();
+  EXPECT_EQ(t.SegmentAt(-0.1), -1);
+  EXPECT_EQ(t.SegmentAt(0.0), 0);
+  EXPECT_EQ(t.SegmentAt(t.segments[1].x_begin), 1);
+  EXPECT_EQ(t.SegmentAt(8.6), 6);
+  EXPECT_EQ(t.SegmentAt(8.61), -1);
+  EXPECT_EQ(t.GrassAt(1.0), nullptr);
+  const Terrain g = BuildTerrain(LoadScenario("grass"));
+  ASSERT_EQ(g.grass.size(), 2u);
+  EXPECT_EQ(g.GrassAt(1.0), nullptr);
+  ASSERT_NE(g.GrassAt(3.0), nullptr);
+  EXPECT_DOUBLE_EQ(g.GrassAt(3.0)->height, 0.25);
+  EXPECT_TRUE(g.segments[1].has_grass);
+  EXPECT_NEAR(g.segments[1].max_height, 0.05, kRoughHeightTol);
+  EXPECT_NEAR(g.segments[2].max_height, 0.01, kRoughHeightTol);
+}
+
+TEST(Terrain, RejectsBadSpacing) {
+  EXPECT_THROW(BuildTerrain(LoadScenario("testbed"), 0.0), std::invalid_argument);
+}
+
+// The MuJoCo hfield filled from the terrain must put the surface where HeightAt says.
+TEST(Hfield, MujocoRaysHitTerrainHeights) {
+  const Terrain& t = Testbed();
+  const std::string xml = "<mujoco><asset>" + HeightfieldAssetMjcf(t) + "</asset><worldbody>" +
+                          HeightfieldGeomMjcf(t) + "</worldbody></mujoco>";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "t.xml", static_cast<int>(xml.size())), 0);
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "t.xml")], xml.data(), xml.size());
+  char err[500] = "";
+  mjModel* m = mj_loadXML("t.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  ASSERT_NE(m, nullptr) << err;
+  FillHeightfield(t, m, mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName));
+  mjData* d = mj_makeData(m);
+  mj_forward(m, d);
+  // MuJoCo triangulates each cell while HeightAt is bilinear; at grid samples both agree up to
+  // float storage of the normalised data (elevation * 2^-24 ~ 1e-8 m) and ray rounding.
+  constexpr double kRayTol = 1e-5;
+  std::mt19937 rng(3);
+  const Heightfield& h = t.hfield;
+  for (int k = 0; k < 200; ++k) {
+    const int r = static_cast<int>(rng() % static_cast<unsigned>(h.rows - 2)) + 1;
+    const int c = static_cast<int>(rng() % static_cast<unsigned>(h.cols - 2)) + 1;
+    const mjtNum x = h.x_min + c * h.spacing;
+    const mjtNum y = h.y_min + r * h.spacing;
+    const mjtNum start[3] = {x, y, 2.0};
+    const mjtNum dir[3] = {0.0, 0.0, -1.0};
+    int geom = -1;
+    const mjtNum dist = mj_ray(m, d, start, dir, nullptr, 1, -1, &geom);
+    ASSERT_GE(dist, 0.0);
+    EXPECT_NEAR(2.0 - dist, h.heights[r * h.cols + c], kRayTol) << "x " << x << " y " << y;
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+}  // namespace
+}  // namespace weaver::sim

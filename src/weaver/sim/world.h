@@ -1,0 +1,148 @@
+#pragma once
+/// The simulated Weaver: MuJoCo physics of the generated model, servo models on every joint,
+/// sensors, power, grass drag and the fall / divergence rules. The controller sees only
+/// SetJointGoals() and readings(); the rest is ground truth for tests and diagnostics.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "weaver/common/types.h"
+#include "weaver/model/leg_id.h"
+#include "weaver/model/robot_model.h"
+#include "weaver/sim/camera_config.h"
+#include "weaver/sim/power.h"
+#include "weaver/sim/sensors.h"
+#include "weaver/sim/servo.h"
+#include "weaver/sim/sim_config.h"
+#include "weaver/sim/terrain.h"
+
+struct mjModel_;
+typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+struct mjData_;
+typedef struct mjData_ mjData;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+
+namespace weaver::sim {
+
+/// Ground-truth contact of one foot sphere with the terrain.
+struct FootContact {
+  bool in_contact = false;
+  Vec3 f_W = Vec3::Zero();  ///< total force of the ground on the foot, in W [N]
+};
+
+/// Outcome of one control period.
+enum class StepStatus {
+  kOk,
+  kFallen,    ///< tilt or body height beyond FallConfig (the run has failed)
+  kDiverged,  ///< MuJoCo raised a warning or the state became non-finite (see failure())
+};
+
+/// One simulated robot on one terrain. Not copyable; one thread at a time.
+class World {
+ public:
+  /// Generates the physics MJCF (no decoration), loads it from an in-memory file, fills the
+  /// heightfield and puts the robot at config.physics.start_xy in the IK standing pose
+  /// (StanceJointAngles), feet start_clearance above the highest ground under them. `seed`
+  /// drives the sensor noise. Throws std::runtime_error if MuJoCo rejects the model.
+  World(const RobotModel& robot, const SimConfig& config, const Terrain& terrain,
+        const CameraConfig& camera, std::uint64_t seed);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// Servo goal positions [rad] in JointIndex order, held until the next call. Each goal is
+  /// clamped to its joint limits and quantised to encoder counts like a Dynamixel goal.
+  void SetJointGoals(const std::array<double, kNumJoints>& q_goal);
+  /// Advances one control period (1 / control_rate): per physics step, servo torques from the
+  /// goals, grass drag, mj_step, sensors. After divergence it does nothing and returns
+  /// kDiverged again. No heap allocation.
+  StepStatus Step();
+
+  /// What the controller may read.
+  const SensorReadings& readings() const { return sensors_.readings(); }
+  /// Simulation time [s].
+  double time() const;
+  /// Control period [s] and physics steps per period.
+  double control_period() const { return control_period_; }
+  int substeps() const { return substeps_; }
+
+  /// Ground truth per foot (contact flag and ground reaction force).
+  PerLeg<FootContact> foot_contacts() const;
+  /// Tilt of z_B from vertical beyond fall.max_tilt, or the body origin less than
+  /// fall.min_body_height above the ground below it (evaluated on the current state).
+  bool fallen() const;
+  /// A MuJoCo warning or a non-finite state ended the run; failure() says which.
+  bool diverged() const { return diverged_; }
+  const std::string& failure() const { return failure_; }
+
+  /// Ground-truth pose of B in W and velocity of its origin in W [m/s].
+  Pose3 X_WB() const;
+  Vec3 v_WB() const;
+  /// True joint positions [rad] and the goals currently held (after clamping/quantising).
+  std::array<double, kNumJoints> joint_positions() const;
+  const std::array<double, kNumJoints>& joint_goals() const { return goals_; }
+  /// The standing pose the world starts in [rad].
+  const std::array<double, kNumJoints>& standing_pose() const { return standing_pose_; }
+  /// Servo outputs of the last physics step (torque, current, power), JointIndex order.
+  const std::array<ServoOutput, kNumJoints>& servo_outputs() const { return servo_out_; }
+  /// Power at the battery during the last physics step.
+  const PowerBreakdown& power() const { return power_; }
+  /// Total mass from the loaded model [kg].
+  double mass() const { return mass_; }
+
+  /// Moves the robot (joints unchanged) to pose X_WB at rest, e.g. to test the fall rule.
+  void SetBodyPose(const Pose3& X_WB);
+
+  /// Generalised positions (free joint then the 30 hinges) and their count, e.g. to pose the
+  /// renderer's visual model (StereoRenderer::Render) without MuJoCo headers.
+  const double* data_qpos() const;
+  int nq() const;
+
+  /// The physics model and data, for the renderer and diagnostics. Opaque here.
+  const mjModel* model() const { return m_; }
+  const mjData* data() const { return d_; }
+
+ private:
+  void LookUpIds();
+  void PlaceStanding();
+  void ApplyServos(double& servo_power);
+  void ApplyGrassDrag();
+  void UpdateFootFriction();
+  bool CheckHealth();
+  void SampleSensors();
+
+  RobotModel robot_;
+  SimConfig config_;
+  Terrain terrain_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  SensorModel sensors_;
+  double control_period_ = 0.0;
+  int substeps_ = 1;
+  double mass_ = 0.0;
+
+  std::array<int, kNumJoints> qpos_adr_{};
+  std::array<int, kNumJoints> dof_adr_{};
+  std::array<int, kNumJoints> actuator_{};
+  std::array<int, kNumJoints> link_body_{};
+  std::array<ServoParams, kNumJoints> servo_{};
+  std::array<JointLimit, kNumJoints> limits_{};
+  PerLeg<int> foot_geom_{};
+  int torso_ = -1;
+  int root_qpos_ = 0;
+  int root_dof_ = 0;
+  int gyro_adr_ = 0;
+  int accel_adr_ = 0;
+  int quat_adr_ = 0;
+
+  std::array<double, kNumJoints> goals_{};
+  std::array<double, kNumJoints> standing_pose_{};
+  std::array<ServoOutput, kNumJoints> servo_out_{};
+  PowerBreakdown power_;
+  SensorTruth truth_;
+  bool diverged_ = false;
+  std::string failure_;
+};
+
+}  // namespace weaver::sim

@@ -1,0 +1,65 @@
+#pragma once
+/// Configuration of the whole controller of Figure 4: one section per component, plus the
+/// stack's own settings (YAML section "controller").
+
+#include "weaver/adaptation/adaptation_config.h"
+#include "weaver/common/config.h"
+#include "weaver/control/impedance_controller.h"
+#include "weaver/control/inclination_controller.h"
+#include "weaver/gait/stride_generator.h"
+#include "weaver/model/robot_config.h"
+#include "weaver/navigation/odometry.h"
+#include "weaver/navigation/path_follower.h"
+#include "weaver/perception/exteroceptive.h"
+#include "weaver/perception/proprioceptive.h"
+#include "weaver/perception/terrain_map.h"
+
+namespace weaver {
+
+/// Settings of the composition itself.
+struct ControllerConfig {
+  double startup_time = 1.0;      ///< stand still this long before walking [s]
+  double stale_timeout = 0.1;     ///< joint or IMU data older than this is stale [s]
+  bool inclination_enabled = true;  ///< sec 4.2.3 body posture and foot orientation
+  /// Where the path follower's pose comes from: ground-truth (simulator pose, an approximation
+  /// labelled in every summary) or leg-inertial (IMU yaw + stance-leg kinematics).
+  OdometrySource odometry = OdometrySource::kGroundTruth;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("startup_time", startup_time, {"s", {0.0, 60.0}, "stand still before walking"});
+    v.Field("stale_timeout", stale_timeout, {"s", {0.001, 10.0}, "sensor data older than this is stale"});
+    v.Field("inclination_enabled", inclination_enabled, {"-", {}, "enable the inclination controller (sec 4.2.3)"});
+    v.Enum("odometry", odometry, kOdometrySourceNames, "pose source of the path follower");
+  }
+};
+
+/// Everything the controller needs, as one strict YAML document.
+struct StackConfig {
+  RobotConfig robot;
+  ControllerConfig controller;
+  PathFollowerConfig path_follower;
+  GaitConfig gait;
+  ImpedanceConfig impedance;
+  InclinationConfig inclination;
+  perception::ExteroceptiveConfig exteroceptive;
+  perception::TerrainMapConfig terrain_map;
+  ProprioceptiveConfig proprioceptive;
+  AdaptationConfig adaptation;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Section("robot", robot, "robot description (Table 1; link lengths chosen, docs/paper_to_code.md)");
+    v.Section("controller", controller, "composition of the hybrid controller (Figure 4)");
+    v.Section("path_follower", path_follower, "lookahead path follower, sec 4.1.2, Appendix A");
+    v.Section("gait", gait, "stride trajectory generator, sec 4.2.1");
+    v.Section("impedance", impedance, "impedance controller (10)-(11), Appendix A");
+    v.Section("inclination", inclination, "inclination controller, sec 4.2.3, Appendix A");
+    v.Section("exteroceptive", exteroceptive, "stereo terrain perception (12)-(13), Appendix A");
+    v.Section("terrain_map", terrain_map, "world-frame map of r_e, h_e (sec 4.3.1)");
+    v.Section("proprioceptive", proprioceptive, "proprioceptive terrain perception (14)-(18), Algorithm 1");
+    v.Section("adaptation", adaptation, "adaptation (19)-(22), Table 2, sec 4.3.4 modes");
+  }
+};
+
+}  // namespace weaver

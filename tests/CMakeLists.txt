@@ -1,0 +1,13 @@
+# End-to-end tests of the `weaver` program, run as a user would (label cli).
+if(TARGET weaver)
+  set(_cli_cases
+    config_roundtrip shipped_config_is_current bad_config_unknown_key bad_config_missing_key
+    bad_config_wrong_type bad_config_out_of_range bad_mode malformed_scenario run_short_course
+    experiment_survives_crash bad_calibration_data)
+  foreach(case ${_cli_cases})
+    add_test(NAME cli.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh ${case}
+                     $<TARGET_FILE:weaver> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 600)
+  endforeach()
+endif()

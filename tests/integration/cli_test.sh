@@ -1,0 +1,121 @@
+#!/usr/bin/env bash
+# End-to-end checks of the weaver CLI. Usage: cli_test.sh CASE WEAVER SOURCE_DIR
+set -uo pipefail
+case_name=$1
+weaver=$2
+src=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() { echo "FAIL: $*"; exit 1; }
+# expect_exit CODE CMD...: runs CMD, stderr to $tmp/err, checks the exit code.
+expect_exit() {
+  local want=$1; shift
+  "$@" > "$tmp/out" 2> "$tmp/err"
+  local got=$?
+  [ "$got" -eq "$want" ] || { cat "$tmp/err"; fail "exit code $got, expected $want: $*"; }
+}
+expect_err() { grep -qF -- "$1" "$tmp/err" || { cat "$tmp/err"; fail "stderr lacks: $1"; }; }
+
+# A config file with one line replaced (sed expression).
+bad_config() { "$weaver" config > "$tmp/good.yaml" && sed "$1" "$tmp/good.yaml" > "$tmp/bad.yaml"; }
+
+case "$case_name" in
+  config_roundtrip)
+    expect_exit 0 "$weaver" config
+    cp "$tmp/out" "$tmp/a.yaml"
+    expect_exit 0 "$weaver" config --config "$tmp/a.yaml"
+    cmp -s "$tmp/out" "$tmp/a.yaml" || fail "printed config does not load back to itself"
+    ;;
+  shipped_config_is_current)
+    expect_exit 0 "$weaver" config
+    diff -u "$src/config/weaver.yaml" "$tmp/out" > "$tmp/diff" ||
+      { head -40 "$tmp/diff"; fail "config/weaver.yaml differs from the defaults: regenerate with scripts/regenerate-config"; }
+    ;;
+  bad_config_unknown_key)
+    bad_config 's/^  omega0: /  omega_0: /'
+    expect_exit 2 "$weaver" config --config "$tmp/bad.yaml"
+    expect_err "$tmp/bad.yaml: impedance.omega_0: unknown key (value '0.89')"
+    expect_err "impedance.omega0: missing key"
+    ;;
+  bad_config_missing_key)
+    bad_config '/^  sigma_r: /d'
+    expect_exit 2 "$weaver" config --config "$tmp/bad.yaml"
+    expect_err "adaptation.sigma_r: missing key"
+    ;;
+  bad_config_wrong_type)
+    bad_config 's/^  k_p1: .*/  k_p1: high/'
+    expect_exit 2 "$weaver" config --config "$tmp/bad.yaml"
+    expect_err "inclination.k_p1: expected a number [-], got 'high'"
+    ;;
+  bad_config_out_of_range)
+    bad_config 's/^  sigma_r: .*/  sigma_r: -3/'
+    expect_exit 2 "$weaver" run --scenario testbed --mode combined --config "$tmp/bad.yaml" --out "$tmp/r"
+    expect_err "adaptation.sigma_r: value -3.0 is out of range"
+    ;;
+  bad_mode)
+    expect_exit 2 "$weaver" run --scenario testbed --mode turbo --out "$tmp/r"
+    expect_err "--mode: value 'turbo' is not one of"
+    expect_exit 2 "$weaver" experiment --scenario testbed --modes combined,turbo --out "$tmp/e"
+    expect_err "--modes: value 'turbo'"
+    ;;
+  malformed_scenario)
+    expect_exit 2 "$weaver" run --scenario "$src/tests/data/bad_scenario.yaml" --mode non-adaptive --out "$tmp/r"
+    expect_err "bad_scenario.yaml"
+    expect_err "segments[1].max_height"
+    expect_err "0.9"
+    expect_exit 2 "$weaver" run --scenario /nonexistent/course.yaml --mode non-adaptive --out "$tmp/r"
+    ;;
+  run_short_course)
+    expect_exit 0 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode combined --seed 4 --out "$tmp/r" --no-progress
+    for f in summary.json timeseries.csv config.yaml; do [ -s "$tmp/r/$f" ] || fail "missing $f"; done
+    python3 - "$tmp/r/summary.json" <<'PY' || fail "summary.json contract"
+import json, sys
+s = json.load(open(sys.argv[1]))
+for k in ["scenario", "mode", "seed", "finished", "fell", "time_s", "distance_m", "cot_mean",
+          "velocity_mean", "odometry", "segments"]:
+    assert k in s, k
+assert s["finished"] is True and s["fell"] is False, s["message"]
+assert s["odometry"]["source"] == "ground-truth"
+assert [g["name"] for g in s["segments"]] == ["A", "B"]
+for g in s["segments"]:
+    for k in ["cot_mean", "var_roll", "var_pitch", "r_e_mean", "h_e_mean", "r_p_mean", "h_p_mean",
+              "c_virt_mean", "f_stride_mean", "h_stride_mean"]:
+        assert k in g, k
+assert 2.0 < s["cot_mean"] < 200.0, s["cot_mean"]
+PY
+    head -1 "$tmp/r/timeseries.csv" | grep -q "r_e,h_e" || fail "timeseries header"
+    "$weaver" config --config "$tmp/r/config.yaml" > /dev/null || fail "written config.yaml does not load"
+    ;;
+  experiment_survives_crash)
+    # Seed 2's run is made to crash (test hook); seed 1's results must survive and be reported.
+    WEAVER_TEST_CRASH_SEED=2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" \
+      --modes non-adaptive --runs 2 --jobs 2 --out "$tmp/e" > "$tmp/out" 2> "$tmp/err"
+    [ -s "$tmp/e/experiment.json" ] || { cat "$tmp/err"; fail "no experiment.json"; }
+    [ -s "$tmp/e/report.html" ] || fail "no report.html"
+    python3 - "$tmp/e/experiment.json" <<'PY' || fail "experiment.json contract"
+import json, sys
+e = json.load(open(sys.argv[1]))
+for k in ["scenario", "runs", "baseline", "sets", "reductions"]:
+    assert k in e, k
+s = e["sets"]["non-adaptive"]
+assert s["finished"] == 1 and s["failed"] == 1, s
+runs = {r["seed"]: r for r in e["run_list"]}
+assert runs[1]["outcome"] == "finished", runs[1]
+assert runs[2]["outcome"] == "failed" and "signal" in runs[2]["message"], runs[2]
+assert s["cot_mean"] is not None
+PY
+    ;;
+  calibrate_fits_shipped_tuples)
+    expect_exit 0 "$weaver" calibrate --data "$src/config/calibration_tuples.csv" --out "$tmp/coeffs.yaml"
+    grep -q "^adaptation:" "$tmp/coeffs.yaml" || fail "no adaptation section"
+    ;;
+  bad_calibration_data)
+    printf 'r_ep,h_e,c_virt,f_stride,h_stride\n0.1,0,oops,1,0.05\n' > "$tmp/bad.csv"
+    expect_exit 2 "$weaver" calibrate --data "$tmp/bad.csv" --out "$tmp/c.yaml"
+    expect_err "bad.csv"
+    expect_err "oops"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"
