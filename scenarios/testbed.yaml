@@ -19,5 +19,5 @@ segments:
   # Sand, pebbles, river stones, crumbled concrete and bigger stones.
   - {name: D, type: rough, length: 1.2, max_height: 0.056, feature_size: 0.08}
   - {name: E, type: rough, length: 1.0, max_height: 0.022, feature_size: 0.05}
-  - {name: F, type: rough, length: 1.2, max_height: 0.144, feature_size: 0.15}
+  - {name: F, type: rough, length: 1.2, max_height: 0.144, feature_size: 0.25}
   - {name: G, type: flat, length: 1.0, surface: wood}

@@ -30,7 +30,8 @@ const std::vector<std::string> kColumns = {
     "roll_rate", "pitch_rate", "speed",     "power",    "voltage",  "current", "v_x_cmd",
     "v_y_cmd",  "yaw_rate_cmd", "cross_track", "r_e",   "h_e",      "terrain_known", "r_p",
     "h_p",      "r_ft",       "r_imu",      "b_p",      "r_ep",     "source",  "c_virt",
-    "f_stride", "h_stride",   "f_p2",       "f_p3",     "f_p6",     "num_stance", "segment"};
+    "f_stride", "h_stride",   "f_p2",       "f_p3",     "f_p6",     "num_stance", "segment", "frame_r_e",
+    "frame_h_e", "frame_valid", "frame_patch_x"};
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path);
@@ -188,7 +189,10 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
                      tel.adaptation.r_ep, static_cast<double>(tel.adaptation.source),
                      tel.adaptation.c_virt, tel.adaptation.f_stride, tel.adaptation.h_stride,
                      tel.proprio.f_p2, tel.proprio.f_p3, tel.proprio.f_p6,
-                     static_cast<double>(tel.num_stance), static_cast<double>(segment)});
+                     static_cast<double>(tel.num_stance), static_cast<double>(segment),
+                     controller.last_frame().r_e, controller.last_frame().h_e,
+                     controller.last_frame().valid ? 1.0 : 0.0,
+                     controller.last_frame().patch.centre_W.x()});
       (void)truth;
       if (tel.walking) {
         MetricSample s;

@@ -48,12 +48,27 @@ void FillSlope(const SegmentSpec& s, double x_begin, const IndexRange& cols, Hei
   }
 }
 
+/// Share of a block's height that follows the segment's pyramid profile; the rest is random.
+constexpr double kBlockTrendShare = 0.8;
+
 void FillBlocks(const SegmentSpec& s, double x_begin, double width, const IndexRange& cols,
                 const IndexRange& rows, std::mt19937& rng, Heightfield* hf) {
   const int nx = std::max(1, static_cast<int>(std::ceil(s.length / s.block_size - 1e-9)));
   const int ny = std::max(1, static_cast<int>(std::ceil(width / s.block_size - 1e-9)));
+  // A step field: block heights follow a pyramid profile along x, 0 at the segment ends and
+  // max_height in the middle, plus a random part. The paper gives only the segment's maximum
+  // height difference (113 % of the ground clearance); uniform random heights on the grid
+  // would put steps of that size between neighbouring blocks, which neither a 0.13 m stride
+  // height nor, we believe, the real testbed asks of the robot (docs/paper_to_code.md).
   std::vector<double> block(static_cast<std::size_t>(nx * ny));
-  for (double& b : block) b = s.max_height * Uniform01(rng);
+  for (int bx = 0; bx < nx; ++bx) {
+    const double t = (bx + 0.5) / nx;
+    const double profile = 1.0 - std::abs(2.0 * t - 1.0);
+    for (int by = 0; by < ny; ++by) {
+      block[static_cast<std::size_t>(by * nx + bx)] =
+          s.max_height * (kBlockTrendShare * profile + (1.0 - kBlockTrendShare) * Uniform01(rng));
+    }
+  }
   // Pin the extremes so the segment's maximum height difference is exactly max_height.
   *std::min_element(block.begin(), block.end()) = 0.0;
   *std::max_element(block.begin(), block.end()) = s.max_height;

@@ -12,6 +12,8 @@ string(APPEND _weaver_scenario_cc "extern const std::size_t kBuiltinScenarioFile
 string(APPEND _weaver_scenario_cc "const BuiltinScenarioFile kBuiltinScenarioFiles[] = {\n")
 set(_weaver_scenario_count 0)
 foreach(_file ${_weaver_scenario_files})
+  # Re-run the configure step (and so re-embed) whenever a course file's content changes.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
   get_filename_component(_name ${_file} NAME_WE)
   file(READ ${_file} _text)
   string(APPEND _weaver_scenario_cc "  {\"${_name}\", R\"weaver_yaml(${_text})weaver_yaml\"},\n")

@@ -55,6 +55,25 @@ TEST(Terrain, ReliefHeightsMatchScenario) {
   EXPECT_GT(t.segments[4].roughness, 0.0);
 }
 
+TEST(Terrain, BlocksFormASteppedPyramidWithoutClifflikeNeighbours) {
+  const Terrain& t = Testbed();
+  const SegmentInfo& c = t.segments[2];
+  const Heightfield& h = t.hfield;
+  // Along the centre line, neighbouring blocks never differ by more than the pyramid's trend
+  // step plus the random share (0.27 + 0.2 of max_height, plus pinning): well below max_height.
+  double max_step = 0.0, prev = h.HeightAt(c.x_begin + 0.05, 0.0);
+  for (double x = c.x_begin + 0.05; x < c.x_end; x += 0.01) {
+    const double z = h.HeightAt(x, 0.0);
+    max_step = std::max(max_step, std::abs(z - prev));
+    prev = z;
+  }
+  EXPECT_LT(max_step, 0.6 * c.max_height);
+  // The middle of the segment is higher than its ends.
+  const double mid = h.HeightAt(0.5 * (c.x_begin + c.x_end), 0.0);
+  EXPECT_GT(mid, h.HeightAt(c.x_begin + 0.05, 0.0));
+  EXPECT_GT(mid, h.HeightAt(c.x_end - 0.05, 0.0));
+}
+
 TEST(Terrain, SlopeRisesThenFalls) {
   const Terrain& t = Testbed();
   const SegmentInfo& b = t.segments[1];

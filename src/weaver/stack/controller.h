@@ -101,6 +101,8 @@ class Controller {
                                                 const Pose3& X_BC, double stamp);
 
   const ControllerTelemetry& telemetry() const { return telemetry_; }
+  /// Result of the last stereo frame (before it entered the map).
+  const perception::ExteroceptiveResult& last_frame() const { return last_frame_; }
   const ControllerFaults& faults() const { return faults_; }
   const StackConfig& config() const { return config_; }
   bool finished() const { return telemetry_.path.finished; }
