@@ -17,7 +17,7 @@ build-dev: setup
 	@cmake --preset dev > /dev/null
 	@cmake --build --preset dev -j $(JOBS)
 
-# The main job. See README for what it runs at this stage of the project.
+# The main job: both experiments of the paper with a few runs per set (scripts/demo).
 demo: build
 	@scripts/demo $(WEAVER)
 

@@ -119,7 +119,7 @@ exteroceptive:  # stereo terrain perception (12)-(13), Appendix A
   feature_scale: [40.0, 1.0, 1.0, 1.0, 10.0, 3.0, 5.0]  # scales k_e1..k_e7 of the features (terrain_features.h)
   r_e_max: 1.0                            # normaliser of (12)
   h_e_max: 1.0                            # normaliser of (13)
-  min_valid_fraction: 0.5                 # usable DEM cells for a valid frame
+  min_valid_fraction: 0.2                 # usable DEM cells for a valid frame (grass views measure ~25 %)
   stereo:  # stereo matcher (cv::StereoSGBM)
     num_disparities: 96                   # [px] SGBM disparity range
     block_size: 5                         # [px] SGBM block size (odd)
@@ -186,9 +186,9 @@ proprioceptive:  # proprioceptive terrain perception (14)-(18), Algorithm 1
 adaptation:  # adaptation (19)-(22), Table 2, sec 4.3.4 modes
   mode: combined                          # adaptation approach (sec 4.3.4) (non-adaptive|exteroceptive|proprioceptive|combined)
   sigma_r: 0.5                            # roughness error threshold |r_e - r_p| of (19)
-  b: [70340.0, -416040.0, 832080.0, -554720.0]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (defaults provisional: fit with weaver calibrate)
-  c: [1.1, -1.25, 0.5]                    # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (defaults provisional: fit with weaver calibrate)
-  d: [0.0231, 0.05, 0.19]                 # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (defaults provisional: fit with weaver calibrate)
+  b: [29895.3817175, -215295.392299, 803920.142665, -1306954.78286]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)
+  c: [1.1, 7.043695928e-15, -1.6957455088e-14]  # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)
+  d: [0.0590085357863, 0.214778816711, 0.149689224661]  # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)
   c_virt_min: 750.0                       # [N/m] virtual stiffness lower bound (Table 2)
   c_virt_max: 70340.0                     # [N/m] virtual stiffness upper bound (Table 2)
   c_virt_const: 1060.0                    # [N/m] non-adaptive virtual stiffness (Table 2)

@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "one autonomous run along a course");
   run_cmd->add_option("--scenario", run.scenario, "built-in course (testbed, grass) or a file")
       ->required();
-  run_cmd->add_option("--mode", run.mode,
-                      "non-adaptive | exteroceptive | proprioceptive | combined")
+  run_cmd
+      ->add_option("--mode", run.mode, "non-adaptive | exteroceptive | proprioceptive | combined")
       ->required();
   run_cmd->add_option("--seed", run.seed, "random seed (terrain noise, sensors)");
   run_cmd->add_option("--config", run.config_path, "YAML configuration file");
@@ -64,8 +64,7 @@ int main(int argc, char** argv) {
   ex::CalibrateOptions calibrate;
   auto* calibrate_cmd =
       app.add_subcommand("calibrate", "fit the adaptation polynomials (20)-(22) to tuples");
-  calibrate_cmd->add_option("--data", calibrate.data_path, "CSV of calibration tuples")
-      ->required();
+  calibrate_cmd->add_option("--data", calibrate.data_path, "CSV of calibration tuples")->required();
   calibrate_cmd->add_option("--out", calibrate.out_path, "YAML file for the coefficients")
       ->required();
 

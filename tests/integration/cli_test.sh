@@ -109,6 +109,12 @@ PY
   calibrate_fits_shipped_tuples)
     expect_exit 0 "$weaver" calibrate --data "$src/config/calibration_tuples.csv" --out "$tmp/coeffs.yaml"
     grep -q "^adaptation:" "$tmp/coeffs.yaml" || fail "no adaptation section"
+    # The shipped coefficients are exactly the fit of the shipped tuples.
+    for k in b c d; do
+      fitted=$(grep "^  $k: " "$tmp/coeffs.yaml" | sed 's/ *#.*//')
+      shipped=$(sed -n '/^adaptation:/,/^[a-z]/p' "$src/config/weaver.yaml" | grep "^  $k: " | sed 's/ *#.*//')
+      [ "$fitted" = "$shipped" ] || fail "adaptation.$k: fitted '$fitted' vs shipped '$shipped'"
+    done
     ;;
   bad_calibration_data)
     printf 'r_ep,h_e,c_virt,f_stride,h_stride\n0.1,0,oops,1,0.05\n' > "$tmp/bad.csv"

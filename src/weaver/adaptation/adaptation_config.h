@@ -21,29 +21,28 @@ enum class AdaptationMode {
 inline constexpr std::array<const char*, 4> kAdaptationModeNames = {"non-adaptive", "exteroceptive",
                                                                     "proprioceptive", "combined"};
 
-/// Polynomial coefficients of (20)-(22).
-///
-/// PROVISIONAL defaults: the paper does not publish b, c, d. These follow its qualitative result
-/// (flat terrain r_ep = 0: stiff 70.34e3 N/m, fast 1.1 Hz, low 0.0231 m strides; rough terrain
-/// r_ep >= 0.5: soft ~1e3 N/m, 0.6 Hz, high ~0.12 m strides) and are to be replaced by a fit in
-/// simulation (`weaver calibrate`, FitAdaptationCoefficients).
-///  - c_virt(r) = 1000 + 69340 (1 - 2 r)^3: monotone decreasing, 70340 at r = 0, 1000 at 0.5.
-///  - f_stride(r) = 1.1 - 1.25 r + 0.5 r^2: monotone decreasing on [0, 1.25], 0.6 at r = 0.5.
-///  - h_stride = 0.0231 + 0.05 h_e + 0.19 r_ep (+ h_p): 0.1181 m at r_ep = 0.5, h_e = 0.
+/// Coefficients of the adaptation polynomials (20)-(22). The paper does not publish them; these
+/// defaults were fitted in simulation by `scripts/calibrate-adaptation` (a sweep of constant
+/// parameter sets on five calibration courses, scenarios/calibration/, best stable CoT per course;
+/// tuples in config/calibration_tuples.csv; `weaver calibrate` fits them). In short:
+///  - c_virt(r) falls from ~3e4 N/m at r = 0 to the Table 2 floor for r >~ 0.3;
+///  - f_stride is 1.1 Hz everywhere: in simulation the fastest stride was also the cheapest
+///    stable one on every calibration course (the 100 W of the PCs dominate the CoT);
+///  - h_stride grows with h_e and r_ep.
 struct AdaptationCoefficients {
   /// (20) c_virt = b0 + b1 r_ep + b2 r_ep^2 + b3 r_ep^3 [N/m per power of r_ep].
-  std::array<double, 4> b = {70340.0, -416040.0, 832080.0, -554720.0};
+  std::array<double, 4> b = {29895.3817175, -215295.392299, 803920.142665, -1306954.78286};
   /// (21) f_stride = c0 + c1 r_ep + c2 r_ep^2 [Hz per power of r_ep].
-  std::array<double, 3> c = {1.1, -1.25, 0.5};
+  std::array<double, 3> c = {1.1, 7.043695928e-15, -1.6957455088e-14};
   /// (22) h_stride = d0 + d1 h_e + d2 r_ep + h_p [m].
-  std::array<double, 3> d = {0.0231, 0.05, 0.19};
+  std::array<double, 3> d = {0.0590085357863, 0.214778816711, 0.149689224661};
 };
 
 /// Terrain adaptation parameters (sec 4.3.3-4.3.4, Appendix A, Table 2).
 struct AdaptationConfig {
   AdaptationMode mode = AdaptationMode::kCombined;  ///< adaptation approach (sec 4.3.4)
   double sigma_r = 0.5;                 ///< roughness error threshold of (19) [-] (Appendix A)
-  AdaptationCoefficients coefficients;  ///< (20)-(22), provisional until calibrated
+  AdaptationCoefficients coefficients;  ///< (20)-(22), calibrated in simulation
   double c_virt_min = 0.75e3;           ///< Table 2 [N/m]
   double c_virt_max = 70.34e3;          ///< Table 2 [N/m]
   double c_virt_const = 1.06e3;         ///< Table 2, non-adaptive [N/m]
@@ -62,18 +61,15 @@ struct AdaptationConfig {
     v.Field("b", coefficients.b,
             {"N/m",
              {-1e9, 1e9},
-             "(20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (defaults provisional: fit with weaver "
-             "calibrate)"});
-    v.Field(
-        "c", coefficients.c,
-        {"Hz",
-         {-1e3, 1e3},
-         "(21) f_stride = c0 + c1 r + c2 r^2 (defaults provisional: fit with weaver calibrate)"});
+             "(20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)"});
+    v.Field("c", coefficients.c,
+            {"Hz",
+             {-1e3, 1e3},
+             "(21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)"});
     v.Field("d", coefficients.d,
             {"m",
              {-1e3, 1e3},
-             "(22) h_stride = d0 + d1 h_e + d2 r + h_p (defaults provisional: fit with weaver "
-             "calibrate)"});
+             "(22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)"});
     v.Field("c_virt_min", c_virt_min,
             {"N/m", {1.0, 1e7}, "virtual stiffness lower bound (Table 2)"});
     v.Field("c_virt_max", c_virt_max,

@@ -110,30 +110,27 @@ TEST(AdaptTest, ClampsToTable2Ranges) {
   EXPECT_EQ(low.h_stride, config.h_stride_min);
 }
 
-TEST(AdaptTest, ProvisionalDefaultsFollowThePapersTrend) {
+TEST(AdaptTest, CalibratedDefaultsSoftenAndRaiseStridesWithRoughness) {
   AdaptationConfig config;
   config.mode = AdaptationMode::kExteroceptive;
-  // Flat terrain: stiff, fast, low strides (Table 2 ends).
+  // Flat terrain: stiff, fast, low strides.
   const AdaptationOutput flat = Adapt(config, {0.0, 0.0, 0.0, 0.0});
-  EXPECT_NEAR(flat.c_virt, 70.34e3, 1e-6);
+  EXPECT_GT(flat.c_virt, 20e3);
   EXPECT_NEAR(flat.f_stride, 1.1, kTol);
-  EXPECT_NEAR(flat.h_stride, 0.0231, kTol);
-  // Rough terrain: soft, slow, high strides.
-  const AdaptationOutput rough = Adapt(config, {0.5, 0.0, 0.0, 0.0});
-  EXPECT_NEAR(rough.c_virt, 1.0e3, 1e-6);
-  EXPECT_NEAR(rough.f_stride, 0.6, kTol);
-  EXPECT_NEAR(rough.h_stride, 0.1181, kTol);
+  EXPECT_LT(flat.h_stride, 0.07);
+  // Rough terrain: soft (Table 2 floor), high strides.
+  const AdaptationOutput rough = Adapt(config, {0.5, 0.3, 0.0, 0.0});
+  EXPECT_NEAR(rough.c_virt, config.c_virt_min, 1e-6);
+  EXPECT_GT(rough.h_stride, 0.12);
   // Monotone over the whole roughness range of the perception (r_p,max = 1.25).
   double last_c = flat.c_virt;
-  double last_f = flat.f_stride;
   double last_h = flat.h_stride;
   for (double r = 0.05; r <= 1.25; r += 0.05) {
     const AdaptationOutput out = Adapt(config, {r, 0.0, 0.0, 0.0});
     EXPECT_LE(out.c_virt, last_c) << r;
-    EXPECT_LE(out.f_stride, last_f) << r;
     EXPECT_GE(out.h_stride, last_h) << r;
+    EXPECT_NEAR(out.f_stride, 1.1, 1e-9) << r;
     last_c = out.c_virt;
-    last_f = out.f_stride;
     last_h = out.h_stride;
   }
 }

@@ -34,8 +34,7 @@ inline RollPitchYaw ToRollPitchYaw(const Mat3& R) {
 }
 
 inline Mat3 FromRollPitchYaw(const RollPitchYaw& rpy) {
-  return (Eigen::AngleAxisd(rpy.yaw, Vec3::UnitZ()) *
-          Eigen::AngleAxisd(rpy.pitch, Vec3::UnitY()) *
+  return (Eigen::AngleAxisd(rpy.yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.pitch, Vec3::UnitY()) *
           Eigen::AngleAxisd(rpy.roll, Vec3::UnitX()))
       .toRotationMatrix();
 }

@@ -209,8 +209,7 @@ void ConfigReader::Field(const char* key, std::string& value, const FieldInfo& /
   const YAML::Node node = Lookup(*state_, key);
   if (!node.IsDefined()) return;
   if (!node.IsScalar()) {
-    state_->problems->push_back(Join(state_->path, key) + ": expected a string, got " +
-                                Show(node));
+    state_->problems->push_back(Join(state_->path, key) + ": expected a string, got " + Show(node));
     return;
   }
   value = node.Scalar();
@@ -325,8 +324,7 @@ void ConfigWriter::Field(const char* key, const std::string& value, const FieldI
   out << YAML::DoubleQuoted << value;
   WriteLine(key, out.c_str(), info);
 }
-void ConfigWriter::Field(const char* key, const std::vector<double>& value,
-                         const FieldInfo& info) {
+void ConfigWriter::Field(const char* key, const std::vector<double>& value, const FieldInfo& info) {
   WriteSequence(key, value.data(), value.size(), info);
 }
 void ConfigWriter::WriteSequence(const char* key, const double* values, std::size_t n,

@@ -68,7 +68,9 @@ class ConfigProblems {
 namespace config_internal {
 struct ReaderState;
 template <class T>
-concept HasCheck = requires(const T& t, ConfigProblems& p) { t.Check(p); };
+concept HasCheck = requires(const T& t, ConfigProblems& p) {
+  t.Check(p);
+};
 }  // namespace config_internal
 
 /// Visitor that reads fields from one YAML mapping; see the file comment.

@@ -106,29 +106,37 @@ TEST(ConfigTest, MissingKeyAndSectionAreNamed) {
 }
 
 TEST(ConfigTest, WrongTypesAreNamedWithValue) {
-  EXPECT_NE(ErrorOf(Replace(kGood, "count: 4", "count: four")).find("count: expected an integer, got 'four'"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "count: 4", "count: four"))
+                .find("count: expected an integer, got 'four'"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Replace(kGood, "count: 4", "count: 4.5")).find("count: expected an integer"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "enabled: false", "enabled: maybe")).find("enabled: expected true or false, got 'maybe'"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "enabled: false", "enabled: maybe"))
+                .find("enabled: expected true or false, got 'maybe'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "gain: 0.25", "gain: [1]")).find("inner.gain: expected a number [-], got [1]"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "gain: 0.25", "gain: [1]"))
+                .find("inner.gain: expected a number [-], got [1]"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "[0.0, -0.5, 1.0]", "[0.0, 1.0]")).find("inner.offset: expected a list of 3 numbers"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "[0.0, -0.5, 1.0]", "[0.0, 1.0]"))
+                .find("inner.offset: expected a list of 3 numbers"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "[0.0, -0.5, 1.0]", "[0.0, x, 1.0]")).find("inner.offset[1]: expected a number, got 'x'"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "[0.0, -0.5, 1.0]", "[0.0, x, 1.0]"))
+                .find("inner.offset[1]: expected a number, got 'x'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "inner:\n  gain: 0.25\n  offset: [0.0, -0.5, 1.0]", "inner: 3")).find("inner: expected a mapping, got '3'"),
+  EXPECT_NE(ErrorOf(Replace(kGood, "inner:\n  gain: 0.25\n  offset: [0.0, -0.5, 1.0]", "inner: 3"))
+                .find("inner: expected a mapping, got '3'"),
             std::string::npos);
 }
 
 TEST(ConfigTest, OutOfRangeValueQuotesValueAndRange) {
   const std::string e = ErrorOf(Replace(kGood, "gain: 0.25", "gain: 1.5"));
   EXPECT_NE(e.find("inner.gain: value 1.5 is out of range [0.0, 1.0]"), std::string::npos) << e;
-  EXPECT_NE(ErrorOf(Replace(kGood, "count: 4", "count: 0")).find("count: value 0.0 is out of range"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf(Replace(kGood, "gain: 0.25", "gain: .nan")).find("inner.gain: expected a number"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(Replace(kGood, "count: 4", "count: 0")).find("count: value 0.0 is out of range"),
+      std::string::npos);
+  EXPECT_NE(
+      ErrorOf(Replace(kGood, "gain: 0.25", "gain: .nan")).find("inner.gain: expected a number"),
+      std::string::npos);
 }
 
 TEST(ConfigTest, BadEnumListsAllowedValues) {

@@ -8,3 +8,9 @@ weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)
+
+weaver_add_test(experiments_sim_test
+  SOURCES run_test.cc
+  DEPS weaver::experiments
+  LABELS sim
+  TIMEOUT 300)

@@ -1,7 +1,7 @@
 #include "weaver/experiments/aggregate.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -62,8 +62,7 @@ SegmentStats StatsOf(const std::vector<const RunSummary*>& runs, const std::stri
 }  // namespace
 
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
-                                const std::string& baseline,
-                                const std::vector<std::string>& modes,
+                                const std::string& baseline, const std::vector<std::string>& modes,
                                 const std::vector<RunRecord>& runs) {
   const std::vector<std::string> segment_names = SegmentNames(runs);
   json j;
@@ -118,12 +117,10 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
   for (const auto& mode : modes) {
     if (mode == baseline || !have_baseline) continue;
     json red;
-    red["cot_pct"] = Num(PercentReduction(sets[mode]["cot_mean"].is_null()
-                                              ? std::nan("")
-                                              : sets[mode]["cot_mean"].get<double>(),
-                                          sets[baseline]["cot_mean"].is_null()
-                                              ? std::nan("")
-                                              : sets[baseline]["cot_mean"].get<double>()));
+    red["cot_pct"] = Num(PercentReduction(
+        sets[mode]["cot_mean"].is_null() ? std::nan("") : sets[mode]["cot_mean"].get<double>(),
+        sets[baseline]["cot_mean"].is_null() ? std::nan("")
+                                             : sets[baseline]["cot_mean"].get<double>()));
     json segs = json::object();
     const auto finished = FinishedRuns(runs, mode);
     for (const auto& name : segment_names) {

@@ -23,8 +23,7 @@ struct RunRecord {
 /// Builds the experiment.json text. Only runs that finished the course enter the CoT and
 /// variance statistics; every run is listed with its outcome.
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
-                                const std::string& baseline,
-                                const std::vector<std::string>& modes,
+                                const std::string& baseline, const std::vector<std::string>& modes,
                                 const std::vector<RunRecord>& runs);
 
 }  // namespace weaver::experiments

@@ -65,7 +65,8 @@ int BenchCommand(const BenchOptions& o) {
     std::uniform_real_distribution<double> u(-0.03, 0.03);
     std::vector<std::array<Vec3, kNumLegs>> targets(64);
     for (auto& t : targets) {
-      for (LegId leg : kAllLegs) t[Idx(leg)] = model.p_LF_stance(leg) + Vec3(u(rng), u(rng), u(rng));
+      for (LegId leg : kAllLegs)
+        t[Idx(leg)] = model.p_LF_stance(leg) + Vec3(u(rng), u(rng), u(rng));
     }
     std::size_t k = 0;
     const double s = TimePerCall(budget, [&] {
@@ -151,7 +152,8 @@ int BenchCommand(const BenchOptions& o) {
         const auto r0 = Clock::now();
         if (renderer->Render(world.data_qpos(), world.nq(), t, &frame)) {
           const auto r1 = Clock::now();
-          const Pose3 X_BC = X_WB.inverse() * frame.X_WC_left * Eigen::AngleAxisd(kPi, Vec3::UnitX());
+          const Pose3 X_BC =
+              X_WB.inverse() * frame.X_WC_left * Eigen::AngleAxisd(kPi, Vec3::UnitX());
           perception::StereoImages images{frame.left_rgb.data(), frame.right_rgb.data(), 3, false};
           controller.ProcessStereoFrame(images, intrinsics, X_BC, t);
           const auto r2 = Clock::now();

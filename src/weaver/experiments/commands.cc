@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "weaver/adaptation/adaptation.h"
@@ -51,13 +53,43 @@ std::vector<std::string> ParseModes(const std::string& list) {
   while (std::getline(ss, mode, ',')) {
     if (!ParseMode(mode)) {
       throw ConfigError("command line", {"--modes: value '" + mode +
-                                             "' is not one of {all, non-adaptive, exteroceptive, "
-                                             "proprioceptive, combined}"});
+                                         "' is not one of {all, non-adaptive, exteroceptive, "
+                                         "proprioceptive, combined}"});
     }
     modes.push_back(mode);
   }
   if (modes.empty()) throw ConfigError("command line", {"--modes: empty list"});
   return modes;
+}
+
+/// Prints the experiment's tables (sets, and per segment against the baseline) on stdout.
+void PrintTables(const std::string& json_text, const std::vector<std::string>& segments) {
+  const auto j = nlohmann::json::parse(json_text);
+  auto num = [](const nlohmann::json& v) { return v.is_null() ? std::nan("") : v.get<double>(); };
+  const std::string baseline = j["baseline"].get<std::string>();
+  std::printf("\n%s: %d runs per mode, baseline %s\n", j["scenario"].get<std::string>().c_str(),
+              j["runs"].get<int>(), baseline.c_str());
+  std::printf("%-16s %9s %8s %8s %6s %9s %14s\n", "mode", "finished", "CoT", "std", "fell",
+              "v [m/s]", "CoT red. [%]");
+  for (const auto& mode : j["modes"]) {
+    const auto& set = j["sets"][mode.get<std::string>()];
+    const double red = j["reductions"].contains(mode.get<std::string>())
+                           ? num(j["reductions"][mode.get<std::string>()]["cot_pct"])
+                           : std::nan("");
+    std::printf("%-16s %4d / %-2d %8.2f %8.2f %6d %9.3f %14.2f\n", mode.get<std::string>().c_str(),
+                set["finished"].get<int>(), set["attempted"].get<int>(), num(set["cot_mean"]),
+                num(set["cot_std"]), set["fell"].get<int>(), num(set["velocity_mean"]), red);
+  }
+  for (const auto& [mode, red] : j["reductions"].items()) {
+    std::printf("\n%s vs %s (paper Tables 3/4 style)\n", mode.c_str(), baseline.c_str());
+    std::printf("%-8s %14s %10s %10s\n", "segment", "CoT red. [%]", "S_roll [%]", "S_pitch [%]");
+    for (const auto& seg : segments) {
+      if (!red["segments"].contains(seg)) continue;
+      const auto& r = red["segments"][seg];
+      std::printf("%-8s %14.2f %10.2f %10.2f\n", seg.c_str(), num(r["cot_pct"]), num(r["s_roll"]),
+                  num(r["s_pitch"]));
+    }
+  }
 }
 
 std::atomic<bool> g_interrupted{false};
@@ -102,8 +134,12 @@ int RunCommand(const RunOptions& o) {
 
 int ExperimentCommand(const ExperimentOptions& o) {
   const std::vector<std::string> modes = ParseModes(o.modes);
-  if (o.runs < 1) throw ConfigError("command line", {"--runs: value " + std::to_string(o.runs) + " must be >= 1"});
-  if (o.jobs < 1) throw ConfigError("command line", {"--jobs: value " + std::to_string(o.jobs) + " must be >= 1"});
+  if (o.runs < 1)
+    throw ConfigError("command line",
+                      {"--runs: value " + std::to_string(o.runs) + " must be >= 1"});
+  if (o.jobs < 1)
+    throw ConfigError("command line",
+                      {"--jobs: value " + std::to_string(o.jobs) + " must be >= 1"});
   std::string baseline = o.baseline;
   const sim::Scenario scenario = sim::LoadScenario(o.scenario);  // validates early
   if (baseline.empty()) baseline = scenario.name == "grass" ? "exteroceptive" : "non-adaptive";
@@ -123,7 +159,8 @@ int ExperimentCommand(const ExperimentOptions& o) {
   for (const auto& mode : modes) {
     for (int i = 0; i < o.runs; ++i) {
       const int seed = o.seed + i;
-      jobs.push_back({mode, seed, fs::path(o.out_dir) / "runs" / (mode + "-seed" + std::to_string(seed))});
+      jobs.push_back(
+          {mode, seed, fs::path(o.out_dir) / "runs" / (mode + "-seed" + std::to_string(seed))});
     }
   }
 
@@ -144,8 +181,11 @@ int ExperimentCommand(const ExperimentOptions& o) {
         const std::string log = (job.dir / "run.log").string();
         std::FILE* f = std::freopen(log.c_str(), "w", stderr);
         (void)f;
-        std::vector<std::string> args = {self, "run", "--scenario", o.scenario, "--mode", job.mode,
-                                         "--seed", std::to_string(job.seed), "--out", job.dir.string(),
+        std::vector<std::string> args = {self,           "run",
+                                         "--scenario",   o.scenario,
+                                         "--mode",       job.mode,
+                                         "--seed",       std::to_string(job.seed),
+                                         "--out",        job.dir.string(),
                                          "--no-progress"};
         if (!o.config_path.empty()) args.insert(args.end(), {"--config", o.config_path});
         if (o.max_time_s > 0) args.insert(args.end(), {"--max-time", std::to_string(o.max_time_s)});
@@ -178,7 +218,8 @@ int ExperimentCommand(const ExperimentOptions& o) {
     if (WIFSIGNALED(status)) {
       errors[idx] = "run crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
     } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
-      errors[idx] = "run exited with code " + std::to_string(WEXITSTATUS(status)) + " (see run.log)";
+      errors[idx] =
+          "run exited with code " + std::to_string(WEXITSTATUS(status)) + " (see run.log)";
     }
     std::fprintf(stderr, "\r[experiment %s] %zu / %zu runs done (%zu running)   ",
                  scenario.name.c_str(), done, jobs.size(), running.size());
@@ -197,8 +238,8 @@ int ExperimentCommand(const ExperimentOptions& o) {
         r.summary = RunSummaryFromJson(ReadText(summary));
         const fs::path ts = jobs[i].dir / "timeseries.csv";
         if (fs::exists(ts)) {
-          report_runs.push_back({r.mode, r.seed, r.summary->finished(),
-                                 Timeseries::FromCsv(ReadText(ts))});
+          report_runs.push_back(
+              {r.mode, r.seed, r.summary->finished(), Timeseries::FromCsv(ReadText(ts))});
         }
       } catch (const std::exception& e) {
         r.summary.reset();
@@ -216,16 +257,21 @@ int ExperimentCommand(const ExperimentOptions& o) {
   ReportInput input;
   input.title = "Weaver experiment: " + scenario.name;
   input.experiment_json = json;
-  for (const auto& seg : terrain.segments) input.segments.push_back({seg.name, seg.x_begin, seg.x_end});
+  for (const auto& seg : terrain.segments)
+    input.segments.push_back({seg.name, seg.x_begin, seg.x_end});
   input.runs = std::move(report_runs);
   const WeaverConfig config = LoadWeaverConfig(o.config_path);
   input.mass = RobotModel(config.stack.robot).total_mass();
-  input.ranges = {config.stack.adaptation.c_virt_min, config.stack.adaptation.c_virt_max,
+  input.ranges = {config.stack.adaptation.c_virt_min,   config.stack.adaptation.c_virt_max,
                   config.stack.adaptation.f_stride_min, config.stack.adaptation.f_stride_max,
                   config.stack.adaptation.h_stride_min, config.stack.adaptation.h_stride_max};
-  input.notes = {"Simulation (MuJoCo), not the physical robot. Odometry: the path follower uses "
-                 "the simulator's ground-truth pose (visual-inertial odometry not implemented)."};
+  input.notes = {
+      "Simulation (MuJoCo), not the physical robot. Odometry: the path follower uses "
+      "the simulator's ground-truth pose (visual-inertial odometry not implemented)."};
   WriteText(fs::path(o.out_dir) / "report.html", BuildReportHtml(input));
+  std::vector<std::string> segment_names;
+  for (const auto& seg : terrain.segments) segment_names.push_back(seg.name);
+  PrintTables(json, segment_names);
   std::fprintf(stderr, "wrote %s/experiment.json and %s/report.html\n", o.out_dir.c_str(),
                o.out_dir.c_str());
   return g_interrupted ? 1 : 0;

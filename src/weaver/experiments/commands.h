@@ -26,9 +26,9 @@ struct ExperimentOptions {
   std::string scenario = "testbed";
   std::string modes = "all";  ///< "all" or a comma-separated list
   int runs = 3;
-  std::string baseline;       ///< empty: non-adaptive (testbed) / exteroceptive (grass)
+  std::string baseline;  ///< empty: non-adaptive (testbed) / exteroceptive (grass)
   int jobs = 1;
-  int seed = 1;               ///< first seed; run i uses seed + i
+  int seed = 1;  ///< first seed; run i uses seed + i
   std::string config_path;
   std::string out_dir = "out/experiment";
   double max_time_s = 0.0;

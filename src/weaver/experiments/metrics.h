@@ -9,16 +9,16 @@ namespace weaver::experiments {
 
 /// One sample of a run, at the logging rate.
 struct MetricSample {
-  double t = 0.0;             ///< [s]
-  double x = 0.0;             ///< ground-truth body x in W [m] (along the course)
-  double y = 0.0;             ///< [m]
-  double power = 0.0;         ///< U*I at the battery [W]
-  double roll = 0.0;          ///< body roll [rad]
-  double pitch = 0.0;         ///< body pitch [rad]
+  double t = 0.0;      ///< [s]
+  double x = 0.0;      ///< ground-truth body x in W [m] (along the course)
+  double y = 0.0;      ///< [m]
+  double power = 0.0;  ///< U*I at the battery [W]
+  double roll = 0.0;   ///< body roll [rad]
+  double pitch = 0.0;  ///< body pitch [rad]
   double r_e = 0.0, h_e = 0.0, r_p = 0.0, h_p = 0.0;  ///< perception outputs
-  double c_virt = 0.0;        ///< [N/m]
-  double f_stride = 0.0;      ///< [Hz]
-  double h_stride = 0.0;      ///< [m]
+  double c_virt = 0.0;                                ///< [N/m]
+  double f_stride = 0.0;                              ///< [Hz]
+  double h_stride = 0.0;                              ///< [m]
 };
 
 /// Segment of the course by ground-truth x.
@@ -31,13 +31,13 @@ struct SegmentSpan {
 /// Per-segment results of one run (DESIGN.md summary.json `segments`).
 struct SegmentMetrics {
   std::string name;
-  bool visited = false;      ///< the robot spent time in the segment
-  bool crossed = false;      ///< it entered at x_begin and left at x_end
-  double time_s = 0.0;       ///< time spent in the segment [s]
-  double distance_m = 0.0;   ///< net progress along x inside the segment [m]
-  double cot_mean = 0.0;     ///< (23): mean(U I) / (m g dx/dt); NaN if no progress
-  double var_roll = 0.0;     ///< variance of roll [rad^2]
-  double var_pitch = 0.0;    ///< variance of pitch [rad^2]
+  bool visited = false;     ///< the robot spent time in the segment
+  bool crossed = false;     ///< it entered at x_begin and left at x_end
+  double time_s = 0.0;      ///< time spent in the segment [s]
+  double distance_m = 0.0;  ///< net progress along x inside the segment [m]
+  double cot_mean = 0.0;    ///< (23): mean(U I) / (m g dx/dt); NaN if no progress
+  double var_roll = 0.0;    ///< variance of roll [rad^2]
+  double var_pitch = 0.0;   ///< variance of pitch [rad^2]
   double r_e_mean = 0.0, h_e_mean = 0.0, r_p_mean = 0.0, h_p_mean = 0.0;
   double c_virt_mean = 0.0, f_stride_mean = 0.0, h_stride_mean = 0.0;
 };

@@ -39,8 +39,8 @@ TEST(MetricsTest, CotIsNaNWithoutProgress) {
 TEST(MetricsTest, SegmentsSplitByPositionWithVarianceOfSine) {
   // 0.2 m/s for 20 s covers x in [0, 4]: two segments of 2 m.
   const auto run = SyntheticRun(0.2, 100.0, 0.1, 20.0);
-  const auto segs = ComputeSegmentMetrics(run, {{"A", 0.0, 2.0}, {"B", 2.0, 4.0}, {"C", 4.0, 6.0}},
-                                          10.0);
+  const auto segs =
+      ComputeSegmentMetrics(run, {{"A", 0.0, 2.0}, {"B", 2.0, 4.0}, {"C", 4.0, 6.0}}, 10.0);
   ASSERT_EQ(segs.size(), 3u);
   EXPECT_TRUE(segs[0].visited);
   EXPECT_TRUE(segs[0].crossed);

@@ -13,8 +13,8 @@ namespace weaver::experiments {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::vector<std::string> kColors = {"#222222", "#1f77b4", "#d62728", "#2ca02c",
-                                          "#9467bd", "#ff7f0e"};
+const std::vector<std::string> kColors = {"#222222", "#1f77b4", "#d62728",
+                                          "#2ca02c", "#9467bd", "#ff7f0e"};
 
 std::string Fmt(double v, int digits = 2) {
   if (!std::isfinite(v)) return "&ndash;";
@@ -26,10 +26,14 @@ std::string Fmt(double v, int digits = 2) {
 std::string Escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -82,26 +86,28 @@ std::string LineChart(const std::string& title, const std::string& y_label,
   double y_max = 0.0;
   for (const auto& s : series) {
     for (std::size_t i = 0; i < s.data.mean.size(); ++i) {
-      const double v = s.data.mean[i] + (s.band && std::isfinite(s.data.std[i]) ? s.data.std[i] : 0);
+      const double v =
+          s.data.mean[i] + (s.band && std::isfinite(s.data.std[i]) ? s.data.std[i] : 0);
       if (std::isfinite(v)) y_max = std::max(y_max, v);
     }
   }
   y_max = y_max > 0 ? y_max * 1.1 : 1.0;
   auto px = [&](double x) { return L + (W - L - R) * x / x_end; };
   auto py = [&](double y) { return H - B - (H - T - B) * y / y_max; };
-  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) +
-                    "' height='" + Fmt(H, 0) + "' font-family='sans-serif' font-size='11'>";
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
+                    Fmt(H, 0) + "' font-family='sans-serif' font-size='11'>";
   svg += "<text x='" + Fmt(W / 2, 0) + "' y='16' text-anchor='middle' font-size='13'>" +
          Escape(title) + "</text>";
   for (const auto& s : segs) {
     svg += "<line x1='" + Fmt(px(s.x_begin), 1) + "' y1='" + Fmt(T, 0) + "' x2='" +
-           Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) + "' stroke='#bbb' stroke-dasharray='3,3'/>";
+           Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) +
+           "' stroke='#bbb' stroke-dasharray='3,3'/>";
     svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T + 12, 0) +
            "' text-anchor='middle' fill='#777'>" + Escape(s.name) + "</text>";
   }
   // Axes and ticks.
-  svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(H - B, 0) + "' x2='" + Fmt(W - R, 0) +
-         "' y2='" + Fmt(H - B, 0) + "' stroke='black'/>";
+  svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(H - B, 0) + "' x2='" + Fmt(W - R, 0) + "' y2='" +
+         Fmt(H - B, 0) + "' stroke='black'/>";
   svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(T, 0) + "' x2='" + Fmt(L, 0) + "' y2='" +
          Fmt(H - B, 0) + "' stroke='black'/>";
   for (int i = 0; i <= 5; ++i) {
@@ -110,8 +116,8 @@ std::string LineChart(const std::string& title, const std::string& y_label,
            Fmt(y, y_max < 10 ? 2 : 0) + "</text>";
   }
   for (double x = 0; x <= x_end + 1e-9; x += 1.0) {
-    svg += "<text x='" + Fmt(px(x), 1) + "' y='" + Fmt(H - B + 14, 0) +
-           "' text-anchor='middle'>" + Fmt(x, 0) + "</text>";
+    svg += "<text x='" + Fmt(px(x), 1) + "' y='" + Fmt(H - B + 14, 0) + "' text-anchor='middle'>" +
+           Fmt(x, 0) + "</text>";
   }
   svg += "<text x='" + Fmt(W / 2, 0) + "' y='" + Fmt(H - 6, 0) +
          "' text-anchor='middle'>x along the course [m]</text>";
@@ -149,8 +155,7 @@ std::string LineChart(const std::string& title, const std::string& y_label,
     svg += "<line x1='" + Fmt(lx, 0) + "' y1='" + Fmt(ly - 4, 0) + "' x2='" + Fmt(lx + 20, 0) +
            "' y2='" + Fmt(ly - 4, 0) + "' stroke='" + s.color + "' stroke-width='2'" +
            (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
-    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + Escape(s.name) +
-           "</text>";
+    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + Escape(s.name) + "</text>";
   }
   return svg + "</svg>";
 }
@@ -200,8 +205,8 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
                          const std::vector<SegmentSpan>& segs) {
   const double cell = 150, H = 190;
   const double W = cell * static_cast<double>(segs.size()) + 20;
-  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) +
-                    "' height='" + Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
+                    Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
   svg += "<text x='10' y='14' font-size='13'>" + Escape(title) + "</text>";
   // Common scale: the largest 2-sigma extent over all modes and segments.
   double ext_a = 0.5, ext_r = 5.0;
@@ -244,17 +249,17 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
              kColors[m % kColors.size()] + "'/>";
     }
   }
-  svg += "<text x='" + Fmt(W - 10, 0) + "' y='14' text-anchor='end' fill='#555'>axes: " +
-         Escape(angle) + " &#177;" + Fmt(ext_a, 1) + " deg, rate &#177;" + Fmt(ext_r, 1) +
-         " deg/s</text>";
+  svg += "<text x='" + Fmt(W - 10, 0) +
+         "' y='14' text-anchor='end' fill='#555'>axes: " + Escape(angle) + " &#177;" +
+         Fmt(ext_a, 1) + " deg, rate &#177;" + Fmt(ext_r, 1) + " deg/s</text>";
   return svg + "</svg>";
 }
 
 std::string Legend(const std::vector<std::string>& modes) {
   std::string html = "<p>";
   for (std::size_t m = 0; m < modes.size(); ++m) {
-    html += "<span style='color:" + kColors[m % kColors.size()] + "'>&#9632; " +
-            Escape(modes[m]) + "</span> &nbsp; ";
+    html += "<span style='color:" + kColors[m % kColors.size()] + "'>&#9632; " + Escape(modes[m]) +
+            "</span> &nbsp; ";
   }
   return html + "</p>";
 }
@@ -308,13 +313,15 @@ std::string BuildReportHtml(const ReportInput& in) {
   for (const auto& note : in.notes) html += "<p class='note'>" + Escape(note) + "</p>";
 
   // Overall CoT per set.
-  html += "<h2>Sets</h2><table><tr><th>mode</th><th>finished / runs</th><th>fell</th>"
-          "<th>CoT mean</th><th>CoT std</th><th>velocity [m/s]</th><th>CoT reduction vs " +
-          Escape(baseline) + " [%]</th></tr>";
+  html +=
+      "<h2>Sets</h2><table><tr><th>mode</th><th>finished / runs</th><th>fell</th>"
+      "<th>CoT mean</th><th>CoT std</th><th>velocity [m/s]</th><th>CoT reduction vs " +
+      Escape(baseline) + " [%]</th></tr>";
   for (const auto& mode : modes) {
     const auto& s = j["sets"][mode];
     auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
-    const double red = j["reductions"].contains(mode) ? num(j["reductions"][mode]["cot_pct"]) : kNaN;
+    const double red =
+        j["reductions"].contains(mode) ? num(j["reductions"][mode]["cot_pct"]) : kNaN;
     html += "<tr><td>" + Escape(mode) + "</td><td>" + std::to_string(s["finished"].get<int>()) +
             " / " + std::to_string(s["attempted"].get<int>()) + "</td><td>" +
             std::to_string(s["fell"].get<int>()) + "</td><td>" + Fmt(num(s["cot_mean"])) +
@@ -345,30 +352,36 @@ std::string BuildReportHtml(const ReportInput& in) {
   for (std::size_t m = 0; m < modes.size(); ++m) {
     const auto& runs = by_mode[modes[m]];
     const std::string color = kColors[m % kColors.size()];
-    cot_series.push_back({modes[m], color, BinCot(runs, x_end, in.bin_length, in.mass), m == 0, ""});
-    param_series.push_back({modes[m] + ": c_virt", color,
-                            BinColumn(runs, "c_virt", x_end, in.bin_length, in.ranges.c_min,
-                                      in.ranges.c_max, true), false, ""});
-    param_series.push_back({modes[m] + ": f_stride", color,
-                            BinColumn(runs, "f_stride", x_end, in.bin_length, in.ranges.f_min,
-                                      in.ranges.f_max, true), false, "6,3"});
-    param_series.push_back({modes[m] + ": h_stride", color,
-                            BinColumn(runs, "h_stride", x_end, in.bin_length, in.ranges.h_min,
-                                      in.ranges.h_max, true), false, "2,2"});
+    cot_series.push_back(
+        {modes[m], color, BinCot(runs, x_end, in.bin_length, in.mass), m == 0, ""});
+    param_series.push_back(
+        {modes[m] + ": c_virt", color,
+         BinColumn(runs, "c_virt", x_end, in.bin_length, in.ranges.c_min, in.ranges.c_max, true),
+         false, ""});
+    param_series.push_back(
+        {modes[m] + ": f_stride", color,
+         BinColumn(runs, "f_stride", x_end, in.bin_length, in.ranges.f_min, in.ranges.f_max, true),
+         false, "6,3"});
+    param_series.push_back(
+        {modes[m] + ": h_stride", color,
+         BinColumn(runs, "h_stride", x_end, in.bin_length, in.ranges.h_min, in.ranges.h_max, true),
+         false, "2,2"});
   }
   html += "<h2>CoT and adaptation parameters along the course (Figure 12/14 style)</h2>";
   html += Legend(modes);
   html += LineChart("(a) CoT, mean of finished runs; band: one std of " + modes.front(), "CoT",
                     cot_series, in.segments, x_end);
-  html += LineChart("(b) adaptation parameters in % of their Table 2 range "
-                    "(solid c_virt, dashed f_stride, dotted h_stride)",
-                    "% of range", param_series, in.segments, x_end);
+  html += LineChart(
+      "(b) adaptation parameters in % of their Table 2 range "
+      "(solid c_virt, dashed f_stride, dotted h_stride)",
+      "% of range", param_series, in.segments, x_end);
 
   // Figure 13 style.
   html += "<h2>Roll and pitch limit cycles on the phase plane (Figure 13 style)</h2>";
   html += Legend(modes);
-  html += "<p>Mean (dot) and one-standard-deviation ellipse of (angle, angular rate) per segment"
-          " over all finished runs.</p>";
+  html +=
+      "<p>Mean (dot) and one-standard-deviation ellipse of (angle, angular rate) per segment"
+      " over all finished runs.</p>";
   html += EllipseChart("roll", "roll", "roll_rate", modes, by_mode, in.segments);
   html += EllipseChart("pitch", "pitch", "pitch_rate", modes, by_mode, in.segments);
   html += "<h2>experiment.json</h2><pre style='font-size:10px'>" + Escape(in.experiment_json) +

@@ -33,7 +33,7 @@ struct ReportInput {
   std::vector<ReportRun> runs;
   double mass = 10.3;  ///< [kg]
   ParameterRanges ranges;
-  double bin_length = 0.2;  ///< [m] along x for the along-course plots
+  double bin_length = 0.2;         ///< [m] along x for the along-course plots
   std::vector<std::string> notes;  ///< approximations and caveats shown at the top
 };
 

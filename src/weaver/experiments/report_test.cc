@@ -14,8 +14,8 @@ Timeseries Walk(double v, double power) {
   Timeseries ts({"t", "x", "power", "roll", "pitch", "roll_rate", "pitch_rate", "c_virt",
                  "f_stride", "h_stride"});
   for (double t = 0; t < 20.0; t += 0.05) {
-    ts.Append({t, v * t, power, 0.02 * std::sin(3 * t), 0.01, 0.06 * std::cos(3 * t), 0.0,
-               1060.0, 0.6, 0.0989});
+    ts.Append({t, v * t, power, 0.02 * std::sin(3 * t), 0.01, 0.06 * std::cos(3 * t), 0.0, 1060.0,
+               0.6, 0.0989});
   }
   return ts;
 }
@@ -60,8 +60,8 @@ TEST(ReportTest, HtmlIsSelfContainedAndHasTablesAndFigures) {
     records.push_back({mode, 1, "d", s, ""});
     in.runs.push_back({mode, 1, true, Walk(0.2, 100.0)});
   }
-  in.experiment_json = AggregateExperiment("testbed", 1, "non-adaptive",
-                                           {"non-adaptive", "exteroceptive"}, records);
+  in.experiment_json =
+      AggregateExperiment("testbed", 1, "non-adaptive", {"non-adaptive", "exteroceptive"}, records);
   in.notes = {"odometry: ground-truth pose"};
   const std::string html = BuildReportHtml(in);
   EXPECT_NE(html.find("<svg"), std::string::npos);

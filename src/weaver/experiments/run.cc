@@ -25,13 +25,45 @@ namespace weaver::experiments {
 namespace {
 
 /// Columns of timeseries.csv.
-const std::vector<std::string> kColumns = {
-    "t",        "x",          "y",          "z",        "roll",     "pitch",   "yaw",
-    "roll_rate", "pitch_rate", "speed",     "power",    "voltage",  "current", "v_x_cmd",
-    "v_y_cmd",  "yaw_rate_cmd", "cross_track", "r_e",   "h_e",      "terrain_known", "r_p",
-    "h_p",      "r_ft",       "r_imu",      "b_p",      "r_ep",     "source",  "c_virt",
-    "f_stride", "h_stride",   "f_p2",       "f_p3",     "f_p6",     "num_stance", "segment", "frame_r_e",
-    "frame_h_e", "frame_valid", "frame_patch_x"};
+const std::vector<std::string> kColumns = {"t",
+                                           "x",
+                                           "y",
+                                           "z",
+                                           "roll",
+                                           "pitch",
+                                           "yaw",
+                                           "roll_rate",
+                                           "pitch_rate",
+                                           "speed",
+                                           "power",
+                                           "voltage",
+                                           "current",
+                                           "v_x_cmd",
+                                           "v_y_cmd",
+                                           "yaw_rate_cmd",
+                                           "cross_track",
+                                           "r_e",
+                                           "h_e",
+                                           "terrain_known",
+                                           "r_p",
+                                           "h_p",
+                                           "r_ft",
+                                           "r_imu",
+                                           "b_p",
+                                           "r_ep",
+                                           "source",
+                                           "c_virt",
+                                           "f_stride",
+                                           "h_stride",
+                                           "f_p2",
+                                           "f_p3",
+                                           "f_p6",
+                                           "num_stance",
+                                           "segment",
+                                           "frame_r_e",
+                                           "frame_h_e",
+                                           "frame_valid",
+                                           "frame_patch_x"};
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path);
@@ -69,8 +101,8 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   const std::optional<AdaptationMode> mode = ParseMode(request.mode);
   if (!mode) {
     throw ConfigError("command line", {"--mode: value '" + request.mode +
-                                           "' is not one of {non-adaptive, exteroceptive, "
-                                           "proprioceptive, combined}"});
+                                       "' is not one of {non-adaptive, exteroceptive, "
+                                       "proprioceptive, combined}"});
   }
   config.stack.adaptation.mode = *mode;
   const sim::Scenario scenario = sim::LoadScenario(request.scenario);
@@ -99,8 +131,8 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   controller.SetPath(terrain.waypoints);
 
   // Cameras: a second, visual model with the grass (never in physics).
-  const bool needs_camera = *mode == AdaptationMode::kExteroceptive ||
-                            *mode == AdaptationMode::kCombined;
+  const bool needs_camera =
+      *mode == AdaptationMode::kExteroceptive || *mode == AdaptationMode::kCombined;
   std::unique_ptr<sim::StereoRenderer> renderer;
   if (needs_camera || config.runner.perception_in_all_modes) {
     std::string error;
@@ -142,9 +174,10 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
       summary.outcome = RunOutcome::kFell;
       const Pose3 X = world.X_WB();
       char buf[160];
-      std::snprintf(buf, sizeof(buf), "fell at x = %.2f m: tilt %.2f rad, body height %.3f m",
-                    X.translation().x(), std::acos(std::clamp(X.linear()(2, 2), -1.0, 1.0)),
-                    X.translation().z() - terrain.hfield.HeightAt(X.translation().x(), X.translation().y()));
+      std::snprintf(
+          buf, sizeof(buf), "fell at x = %.2f m: tilt %.2f rad, body height %.3f m",
+          X.translation().x(), std::acos(std::clamp(X.linear()(2, 2), -1.0, 1.0)),
+          X.translation().z() - terrain.hfield.HeightAt(X.translation().x(), X.translation().y()));
       summary.message = buf;
       break;
     }
@@ -180,17 +213,43 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
       const auto& truth = world.readings().truth;
       const sim::PowerBreakdown& p = world.power();
       const int segment = terrain.SegmentAt(X.translation().x());
-      series.Append({t, X.translation().x(), X.translation().y(), X.translation().z(), rpy.roll,
-                     rpy.pitch, rpy.yaw, m.omega_B.x(), m.omega_B.y(),
-                     world.v_WB().head<2>().norm(), p.total, p.voltage, p.current, tel.path.v_x,
-                     tel.path.v_y, tel.path.yaw_rate, tel.path.e, tel.terrain.r_e,
-                     tel.terrain.h_e, tel.terrain_known ? 1.0 : 0.0, tel.terrain.r_p,
-                     tel.terrain.h_p, tel.proprio.r_ft, tel.proprio.r_imu, tel.proprio.b_p,
-                     tel.adaptation.r_ep, static_cast<double>(tel.adaptation.source),
-                     tel.adaptation.c_virt, tel.adaptation.f_stride, tel.adaptation.h_stride,
-                     tel.proprio.f_p2, tel.proprio.f_p3, tel.proprio.f_p6,
-                     static_cast<double>(tel.num_stance), static_cast<double>(segment),
-                     controller.last_frame().r_e, controller.last_frame().h_e,
+      series.Append({t,
+                     X.translation().x(),
+                     X.translation().y(),
+                     X.translation().z(),
+                     rpy.roll,
+                     rpy.pitch,
+                     rpy.yaw,
+                     m.omega_B.x(),
+                     m.omega_B.y(),
+                     world.v_WB().head<2>().norm(),
+                     p.total,
+                     p.voltage,
+                     p.current,
+                     tel.path.v_x,
+                     tel.path.v_y,
+                     tel.path.yaw_rate,
+                     tel.path.e,
+                     tel.terrain.r_e,
+                     tel.terrain.h_e,
+                     tel.terrain_known ? 1.0 : 0.0,
+                     tel.terrain.r_p,
+                     tel.terrain.h_p,
+                     tel.proprio.r_ft,
+                     tel.proprio.r_imu,
+                     tel.proprio.b_p,
+                     tel.adaptation.r_ep,
+                     static_cast<double>(tel.adaptation.source),
+                     tel.adaptation.c_virt,
+                     tel.adaptation.f_stride,
+                     tel.adaptation.h_stride,
+                     tel.proprio.f_p2,
+                     tel.proprio.f_p3,
+                     tel.proprio.f_p6,
+                     static_cast<double>(tel.num_stance),
+                     static_cast<double>(segment),
+                     controller.last_frame().r_e,
+                     controller.last_frame().h_e,
                      controller.last_frame().valid ? 1.0 : 0.0,
                      controller.last_frame().patch.centre_W.x()});
       (void)truth;
@@ -236,8 +295,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   summary.distance_m = world.X_WB().translation().x() - x_start;
   summary.cot_mean = AveragedCot(samples, world.mass());
   const double walk_time = samples.size() >= 2 ? samples.back().t - samples.front().t : 0.0;
-  summary.velocity_mean =
-      walk_time > 0 ? (samples.back().x - samples.front().x) / walk_time : 0.0;
+  summary.velocity_mean = walk_time > 0 ? (samples.back().x - samples.front().x) / walk_time : 0.0;
   summary.odometry_drift_pct = 0.0;
   summary.segments = ComputeSegmentMetrics(samples, spans, world.mass());
   const ControllerFaults& f = controller.faults();
@@ -249,6 +307,9 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
                     {"stale_imu", static_cast<long>(f.stale_imu)},
                     {"invalid_pose", static_cast<long>(f.invalid_pose)},
                     {"stride_rejected", static_cast<long>(f.stride_rejected)},
+                    {"orientation_fallback", static_cast<long>(f.orientation_fallback)},
+                    {"impedance_clamped", static_cast<long>(f.impedance_clamped)},
+                    {"impedance_rejected", static_cast<long>(f.impedance_rejected)},
                     {"stereo_frames", static_cast<long>(f.stereo_frames)},
                     {"stereo_invalid", static_cast<long>(f.stereo_invalid)}};
   summary.wall_time_s =

@@ -13,10 +13,10 @@ struct RunRequest {
   std::string scenario = "testbed";  ///< built-in name or path
   std::string mode = "non-adaptive";
   int seed = 1;
-  std::string out_dir;        ///< summary.json, timeseries.csv, config.yaml; "" writes nothing
-  double max_time_s = 0.0;    ///< 0: from the course length
-  bool progress = false;      ///< progress line on stderr
-  std::string frames_dir;     ///< if set, the left camera image of every frame as PNG
+  std::string out_dir;      ///< summary.json, timeseries.csv, config.yaml; "" writes nothing
+  double max_time_s = 0.0;  ///< 0: from the course length
+  bool progress = false;    ///< progress line on stderr
+  std::string frames_dir;   ///< if set, the left camera image of every frame as PNG
 };
 
 /// Runs to the end of the course, a fall, a divergence or the time limit. Always returns a

@@ -80,8 +80,8 @@ RunSummary RunSummaryFromJson(const std::string& text) {
   s.mode = j.at("mode").get<std::string>();
   s.seed = j.at("seed").get<int>();
   const std::string outcome = j.value("outcome", "failed");
-  for (RunOutcome o : {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout,
-                       RunOutcome::kFailed}) {
+  for (RunOutcome o :
+       {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout, RunOutcome::kFailed}) {
     if (outcome == OutcomeName(o)) s.outcome = o;
   }
   s.message = j.value("message", "");

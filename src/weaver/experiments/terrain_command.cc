@@ -30,8 +30,8 @@ int TerrainCommand(const TerrainOptions& o) {
   sim::World world(model, config.sim, terrain, config.camera, 1);
   std::string error;
   auto renderer = sim::StereoRenderer::Create(
-      sim::BuildWorldMjcf(model, config.sim, terrain, config.camera, true), config.camera,
-      &terrain, &error);
+      sim::BuildWorldMjcf(model, config.sim, terrain, config.camera, true), config.camera, &terrain,
+      &error);
   if (!renderer) throw std::runtime_error("stereo cameras unavailable: " + error);
   perception::ExteroceptivePerception extero(config.stack.exteroceptive);
   const perception::StereoIntrinsics intrinsics = perception::IntrinsicsFromFovy(
@@ -39,6 +39,7 @@ int TerrainCommand(const TerrainOptions& o) {
 
   std::vector<std::vector<double>> r_e(terrain.segments.size()), h_e(terrain.segments.size());
   std::vector<int> invalid(terrain.segments.size(), 0);
+  std::vector<std::vector<double>> usable(terrain.segments.size());
   sim::StereoFrame frame;
   const double step = 0.05;
   int frames = 0;
@@ -58,6 +59,7 @@ int TerrainCommand(const TerrainOptions& o) {
     ++frames;
     const int seg = terrain.SegmentAt(r.patch.centre_W.x());
     if (seg < 0) continue;
+    usable[static_cast<std::size_t>(seg)].push_back(r.valid_fraction);
     if (!r.valid) {
       ++invalid[static_cast<std::size_t>(seg)];
       continue;
@@ -74,8 +76,8 @@ int TerrainCommand(const TerrainOptions& o) {
   j["frames"] = frames;
   j["approximations"] = {"scripted camera poses: body level at stance height along y = 0"};
   nlohmann::json segs = nlohmann::json::array();
-  std::printf("%-4s %-7s %8s %8s %8s %8s %7s %12s %10s\n", "seg", "type", "r_e", "r_e_std",
-              "h_e", "h_e_std", "frames", "max_height", "roughness");
+  std::printf("%-4s %-7s %8s %8s %8s %8s %7s %8s %12s %10s\n", "seg", "type", "r_e", "r_e_std",
+              "h_e", "h_e_std", "frames", "usable", "max_height", "roughness");
   for (std::size_t i = 0; i < terrain.segments.size(); ++i) {
     const auto& s = terrain.segments[i];
     const MeanStd re = ComputeMeanStd(r_e[i]), he = ComputeMeanStd(h_e[i]);
@@ -89,10 +91,12 @@ int TerrainCommand(const TerrainOptions& o) {
                     {"h_e_std", num(he.std)},
                     {"frames", re.count},
                     {"invalid_frames", invalid[i]},
+                    {"dem_usable_fraction", num(ComputeMeanStd(usable[i]).mean)},
                     {"truth", {{"max_height", s.max_height}, {"roughness", s.roughness}}}});
-    std::printf("%-4s %-7s %8.3f %8.3f %8.3f %8.3f %7d %12.3f %10.4f%s\n", s.name.c_str(),
-                s.type.c_str(), re.mean, re.std, he.mean, he.std, re.count, s.max_height,
-                s.roughness, s.has_grass ? "  (grass)" : "");
+    std::printf("%-4s %-7s %8.3f %8.3f %8.3f %8.3f %7d %8.2f %12.3f %10.4f%s\n", s.name.c_str(),
+                s.type.c_str(), re.mean, re.std, he.mean, he.std, re.count,
+                ComputeMeanStd(usable[i]).mean, s.max_height, s.roughness,
+                s.has_grass ? "  (grass)" : "");
   }
   j["segments"] = segs;
   std::filesystem::create_directories(o.out_dir);

@@ -84,8 +84,8 @@ Timeseries Timeseries::FromCsv(const std::string& text) {
     }
     if (c != names.size()) {
       throw std::runtime_error("timeseries: line " + std::to_string(line_number) + ": " +
-                               std::to_string(c) + " values for " +
-                               std::to_string(names.size()) + " columns");
+                               std::to_string(c) + " values for " + std::to_string(names.size()) +
+                               " columns");
     }
     ts.Append(row);
   }

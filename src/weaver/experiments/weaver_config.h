@@ -12,9 +12,9 @@ namespace weaver::experiments {
 
 /// Settings of the experiment runner itself.
 struct RunnerConfig {
-  double log_rate = 20.0;           ///< timeseries.csv rows per second [Hz]
+  double log_rate = 20.0;               ///< timeseries.csv rows per second [Hz]
   double min_speed_for_timeout = 0.04;  ///< time limit = length / this + margin [m/s]
-  double timeout_margin = 30.0;     ///< [s]
+  double timeout_margin = 30.0;         ///< [s]
   /// Render and process the stereo pair in every mode (the paper keeps vision running in all
   /// experiments, sec 5.4); false skips it in modes that do not use it (faster).
   bool perception_in_all_modes = true;
@@ -22,9 +22,11 @@ struct RunnerConfig {
   template <class V>
   void VisitFields(V& v) {
     v.Field("log_rate", log_rate, {"Hz", {1.0, 1000.0}, "timeseries.csv rows per second"});
-    v.Field("min_speed_for_timeout", min_speed_for_timeout, {"m/s", {0.001, 1.0}, "time limit = course length / this + margin"});
+    v.Field("min_speed_for_timeout", min_speed_for_timeout,
+            {"m/s", {0.001, 1.0}, "time limit = course length / this + margin"});
     v.Field("timeout_margin", timeout_margin, {"s", {0.0, 1000.0}, "added to the time limit"});
-    v.Field("perception_in_all_modes", perception_in_all_modes, {"-", {}, "run stereo perception also where adaptation ignores it"});
+    v.Field("perception_in_all_modes", perception_in_all_modes,
+            {"-", {}, "run stereo perception also where adaptation ignores it"});
   }
 };
 

@@ -24,15 +24,14 @@ inline constexpr int kNumLegs = 6;
 inline constexpr int kJointsPerLeg = 5;
 inline constexpr int kNumJoints = kNumLegs * kJointsPerLeg;
 
-inline constexpr std::array<LegId, kNumLegs> kAllLegs = {
-    LegId::kLeftFront, LegId::kLeftMiddle,  LegId::kLeftRear,
-    LegId::kRightRear, LegId::kRightMiddle, LegId::kRightFront};
+inline constexpr std::array<LegId, kNumLegs> kAllLegs = {LegId::kLeftFront,   LegId::kLeftMiddle,
+                                                         LegId::kLeftRear,    LegId::kRightRear,
+                                                         LegId::kRightMiddle, LegId::kRightFront};
 
 /// Joints of one leg from body to foot (paper Figure 3b).
 enum class JointId : int { kCoxa = 0, kCoxaT = 1, kFemur = 2, kTibia = 3, kTarsus = 4 };
 
-inline constexpr std::array<const char*, kNumLegs> kLegNames = {"LF", "LM", "LR",
-                                                                "RR", "RM", "RF"};
+inline constexpr std::array<const char*, kNumLegs> kLegNames = {"LF", "LM", "LR", "RR", "RM", "RF"};
 inline constexpr std::array<const char*, kJointsPerLeg> kJointNames = {"coxa", "coxa_t", "femur",
                                                                        "tibia", "tarsus"};
 

@@ -30,12 +30,15 @@ struct ServoConfig {
     v.Field("stall_current", stall_current, {"A", {0.1, 50.0}, "stall current at supply_voltage"});
     v.Field("no_load_speed", no_load_speed, {"rad/s", {0.1, 100.0}, "no-load speed"});
     v.Field("supply_voltage", supply_voltage, {"V", {1.0, 48.0}, "rated voltage of these figures"});
-    v.Field("winding_resistance", winding_resistance, {"ohm", {0.01, 100.0}, "motor winding resistance"});
-    v.Field("torque_constant", torque_constant, {"N m/A", {0.01, 100.0}, "k_t at the output (k_C, sec 3.1)"});
+    v.Field("winding_resistance", winding_resistance,
+            {"ohm", {0.01, 100.0}, "motor winding resistance"});
+    v.Field("torque_constant", torque_constant,
+            {"N m/A", {0.01, 100.0}, "k_t at the output (k_C, sec 3.1)"});
     v.Field("armature", armature, {"kg m^2", {0.0, 1.0}, "reflected rotor inertia"});
     v.Field("coulomb_friction", coulomb_friction, {"N m", {0.0, 10.0}, "Coulomb friction"});
     v.Field("viscous_friction", viscous_friction, {"N m s/rad", {0.0, 10.0}, "viscous friction"});
-    v.Field("position_gain", position_gain, {"N m/rad", {1.0, 2000.0}, "servo position stiffness kp"});
+    v.Field("position_gain", position_gain,
+            {"N m/rad", {1.0, 2000.0}, "servo position stiffness kp"});
     v.Field("damping", damping, {"N m s/rad", {0.0, 100.0}, "servo damping"});
   }
 };
@@ -57,12 +60,12 @@ struct JointLimitConfig {
 /// Geometry and mass of one leg (the same for all six legs). Weaver's link lengths are not
 /// published; these are chosen so that Table 1 holds (docs/paper_to_code.md).
 struct LegConfig {
-  double coxa_length = 0.045;    ///< coxa axis to coxa_t axis [m]
-  double coxa_t_length = 0.0;    ///< coxa_t axis to femur axis [m]
-  double femur_length = 0.13;    ///< [m]
-  double tibia_length = 0.13;    ///< [m]
-  double tarsus_length = 0.17;   ///< tarsus axis to foot tip [m]
-  double foot_radius = 0.012;    ///< rubber foot sphere [m]
+  double coxa_length = 0.045;   ///< coxa axis to coxa_t axis [m]
+  double coxa_t_length = 0.0;   ///< coxa_t axis to femur axis [m]
+  double femur_length = 0.13;   ///< [m]
+  double tibia_length = 0.13;   ///< [m]
+  double tarsus_length = 0.17;  ///< tarsus axis to foot tip [m]
+  double foot_radius = 0.012;   ///< rubber foot sphere [m]
   std::array<double, 5> link_masses = {0.20, 0.19, 0.16, 0.16, 0.06};  ///< coxa..tarsus [kg]
   JointLimitConfig coxa_limits{-1.0, 1.0};
   JointLimitConfig coxa_t_limits{-0.8, 0.8};
@@ -73,12 +76,15 @@ struct LegConfig {
   template <class V>
   void VisitFields(V& v) {
     v.Field("coxa_length", coxa_length, {"m", {0.0, 0.5}, "coxa axis to coxa_t axis (chosen)"});
-    v.Field("coxa_t_length", coxa_t_length, {"m", {0.0, 0.5}, "coxa_t axis to femur axis (chosen)"});
+    v.Field("coxa_t_length", coxa_t_length,
+            {"m", {0.0, 0.5}, "coxa_t axis to femur axis (chosen)"});
     v.Field("femur_length", femur_length, {"m", {0.01, 0.5}, "femur link (chosen)"});
     v.Field("tibia_length", tibia_length, {"m", {0.01, 0.5}, "tibia link (chosen)"});
     v.Field("tarsus_length", tarsus_length, {"m", {0.01, 0.5}, "tarsus axis to foot tip (chosen)"});
     v.Field("foot_radius", foot_radius, {"m", {0.001, 0.05}, "foot sphere radius"});
-    v.Field("link_masses", link_masses, {"kg", {0.0, 2.0}, "coxa, coxa_t, femur, tibia, tarsus link incl. the servo it carries"});
+    v.Field(
+        "link_masses", link_masses,
+        {"kg", {0.0, 2.0}, "coxa, coxa_t, femur, tibia, tarsus link incl. the servo it carries"});
     v.Section("coxa_limits", coxa_limits, "coxa joint (about z_L)");
     v.Section("coxa_t_limits", coxa_t_limits, "coxa_t joint (about the coxa link, = beta)");
     v.Section("femur_limits", femur_limits, "femur joint (positive pitches the link down)");
@@ -112,15 +118,16 @@ struct StanceConfig {
   double height = 0.22;           ///< body origin above the foot tips [m]
   template <class V>
   void VisitFields(V& v) {
-    v.Field("radial_distance", radial_distance, {"m", {0.05, 0.6}, "nominal foot distance from coxa axis along x_L"});
+    v.Field("radial_distance", radial_distance,
+            {"m", {0.05, 0.6}, "nominal foot distance from coxa axis along x_L"});
     v.Field("height", height, {"m", {0.05, 0.5}, "nominal body origin height above the feet"});
   }
 };
 
 /// Complete robot description (paper Table 1 and sec 3).
 struct RobotConfig {
-  double body_mass = 4.68;                          ///< frame, PCs, cameras, coxa servos [kg]
-  double battery_mass = 1.0;                        ///< Table 1: 10.3 kg with, 9.3 kg without [kg]
+  double body_mass = 4.68;    ///< frame, PCs, cameras, coxa servos [kg]
+  double battery_mass = 1.0;  ///< Table 1: 10.3 kg with, 9.3 kg without [kg]
   std::array<double, 3> body_size = {0.36, 0.17, 0.04};  ///< body box [m]
   LegConfig leg;
   MountConfig mounts;

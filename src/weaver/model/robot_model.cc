@@ -14,9 +14,8 @@ RobotModel::RobotModel(const RobotConfig& config) : config_(config) {
                       JointLimit{leg.femur_limits.min, leg.femur_limits.max},
                       JointLimit{leg.tibia_limits.min, leg.tibia_limits.max},
                       JointLimit{leg.tarsus_limits.min, leg.tarsus_limits.max}};
-  const std::array<double, kJointsPerLeg> lengths = {leg.coxa_length, leg.coxa_t_length,
-                                                     leg.femur_length, leg.tibia_length,
-                                                     leg.tarsus_length};
+  const std::array<double, kJointsPerLeg> lengths = {
+      leg.coxa_length, leg.coxa_t_length, leg.femur_length, leg.tibia_length, leg.tarsus_length};
   for (std::size_t i = 0; i < links_.size(); ++i) links_[i] = {leg.link_masses[i], lengths[i]};
 
   // Left legs as configured; right legs mirrored in the body's x-z plane.

@@ -37,10 +37,9 @@ TEST(RobotModelTest, MassMatchesTable1) {
 
 TEST(RobotModelTest, RightLegsMirrorLeftLegs) {
   const RobotModel model{RobotConfig{}};
-  const std::array<std::pair<LegId, LegId>, 3> pairs = {
-      {{LegId::kLeftFront, LegId::kRightFront},
-       {LegId::kLeftMiddle, LegId::kRightMiddle},
-       {LegId::kLeftRear, LegId::kRightRear}}};
+  const std::array<std::pair<LegId, LegId>, 3> pairs = {{{LegId::kLeftFront, LegId::kRightFront},
+                                                         {LegId::kLeftMiddle, LegId::kRightMiddle},
+                                                         {LegId::kLeftRear, LegId::kRightRear}}};
   for (const auto& [left, right] : pairs) {
     const Vec3 l = model.p_BF_stance(left);
     const Vec3 r = model.p_BF_stance(right);

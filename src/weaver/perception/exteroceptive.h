@@ -28,8 +28,10 @@ struct ExteroceptiveConfig {
   double r_e_max = 1.0;  ///< normaliser r_e,max of (12) [-]
   double h_e_max = 1.0;  ///< normaliser h_e,max of (13) [-]
   /// Usable DEM cells (measured or filled) a frame needs to be valid [-]. Below it the frame
-  /// is flagged invalid and must not update the terrain map.
-  double min_valid_fraction = 0.5;
+  /// is flagged invalid and must not update the terrain map. 0.2: a view into high grass
+  /// leaves ~25 % of the patch measured (blade tops, holes) and must still count, reading
+  /// rough as the paper reports (sec 6.2); a blind or textureless view measures < 1 %.
+  double min_valid_fraction = 0.2;
   StereoConfig stereo;
   DemConfig dem;
   TerrainFeatureConfig features;
@@ -49,7 +51,7 @@ struct ExteroceptiveConfig {
     v.Field("r_e_max", r_e_max, {"-", {1e-6, 1e6}, "normaliser of (12)"});
     v.Field("h_e_max", h_e_max, {"-", {1e-6, 1e6}, "normaliser of (13)"});
     v.Field("min_valid_fraction", min_valid_fraction,
-            {"-", {0.0, 1.0}, "usable DEM cells for a valid frame"});
+            {"-", {0.0, 1.0}, "usable DEM cells for a valid frame (grass views measure ~25 %)"});
     v.Section("stereo", stereo, "stereo matcher (cv::StereoSGBM)");
     v.Section("dem", dem, "digital elevation model of the patch ahead");
     v.Section("features", features, "thresholds of the features f_e1..f_e7");

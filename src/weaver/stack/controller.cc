@@ -89,8 +89,7 @@ const std::array<double, kNumJoints>& Controller::Update(const Measurements& m, 
   } else {
     ++faults_.invalid_pose;
   }
-  const bool walking = m.t >= config_.controller.startup_time && !path.finished &&
-                       m.pose.valid;
+  const bool walking = m.t >= config_.controller.startup_time && !path.finished && m.pose.valid;
   BodyTwist cmd{path.v_x, path.v_y, path.yaw_rate};
   if (!walking) cmd = BodyTwist{};
 
@@ -185,8 +184,8 @@ const std::array<double, kNumJoints>& Controller::Update(const Measurements& m, 
     telemetry_.delta_z[leg] = imp.dz();
     p.z() -= imp.dz();  // (11), z_L parallel to z_B
     p_BF_cmd[leg] = p;
-    foot_orientation_[leg] = config_.controller.inclination_enabled ? incl.foot_orientation[leg]
-                                                                     : FootOrientation{};
+    foot_orientation_[leg] =
+        config_.controller.inclination_enabled ? incl.foot_orientation[leg] : FootOrientation{};
   }
   SolveLegs(p_BF_cmd);
 
@@ -220,14 +219,14 @@ void Controller::SolveLegs(const PerLeg<Vec3>& p_BF_cmd) {
     telemetry_.ik_status[leg] = ik.status;
     if (ik.status == IkStatus::kClamped) ++faults_.ik_clamped;
     if (ik.status == IkStatus::kOutOfReach) ++faults_.ik_out_of_reach;
-    for (int j = 0; j < kJointsPerLeg; ++j) goals_[static_cast<std::size_t>(5 * Index(leg) + j)] = ik.q[j];
+    for (int j = 0; j < kJointsPerLeg; ++j)
+      goals_[static_cast<std::size_t>(5 * Index(leg) + j)] = ik.q[j];
   }
 }
 
 const perception::ExteroceptiveResult& Controller::ProcessStereoFrame(
-    const perception::StereoImages& images,
-    const perception::StereoIntrinsics& intrinsics,
-                                                          const Pose3& X_BC, double stamp) {
+    const perception::StereoImages& images, const perception::StereoIntrinsics& intrinsics,
+    const Pose3& X_BC, double stamp) {
   const Measurements& m = last_measurements_;
   const RollPitchYaw rpy{m.roll, m.pitch, m.pose.yaw};
   last_frame_ = extero_->Process(images, intrinsics, X_BC, rpy, m.pose.p_WB, stamp);

@@ -32,10 +32,10 @@ class ImpedanceController;
 struct Measurements {
   double t = 0.0;  ///< [s]
   // IMU (sec 3.1, 100 Hz).
-  double roll = 0.0;           ///< attitude of B [rad] (z-y-x)
-  double pitch = 0.0;          ///< [rad]
+  double roll = 0.0;            ///< attitude of B [rad] (z-y-x)
+  double pitch = 0.0;           ///< [rad]
   Vec3 omega_B = Vec3::Zero();  ///< body angular rate in B [rad/s]
-  double imu_stamp = 0.0;      ///< time of the last IMU sample [s]
+  double imu_stamp = 0.0;       ///< time of the last IMU sample [s]
   // Joint buses (50 Hz).
   std::array<double, kNumJoints> q{};    ///< joint positions [rad]
   std::array<double, kNumJoints> tau{};  ///< joint torques estimated as k_C i [N m]
@@ -47,35 +47,36 @@ struct Measurements {
 /// Fault counters of the controller; every run reports them.
 struct ControllerFaults {
   std::uint64_t ticks = 0;
-  std::uint64_t ik_clamped = 0;         ///< leg IK solutions clamped to joint limits
-  std::uint64_t ik_out_of_reach = 0;    ///< leg IK targets out of reach
-  std::uint64_t orientation_fallback = 0;  ///< aligned foot orientation unreachable: tarsus vertical
-  std::uint64_t nan_rejected = 0;       ///< ticks whose measurements had NaN/inf (held last goals)
-  std::uint64_t stale_joints = 0;       ///< ticks with joint data older than stale_timeout
-  std::uint64_t stale_imu = 0;          ///< ticks with IMU data older than stale_timeout
-  std::uint64_t invalid_pose = 0;       ///< ticks without a valid pose estimate
-  std::uint64_t stride_rejected = 0;    ///< stride generator input rejections
-  std::uint64_t impedance_clamped = 0;  ///< impedance deflections that hit max_deflection
-  std::uint64_t impedance_rejected = 0; ///< impedance updates with a non-finite force
-  std::uint64_t stereo_frames = 0;      ///< camera frames processed
-  std::uint64_t stereo_invalid = 0;     ///< frames whose estimate was flagged invalid
+  std::uint64_t ik_clamped = 0;       ///< leg IK solutions clamped to joint limits
+  std::uint64_t ik_out_of_reach = 0;  ///< leg IK targets out of reach
+  std::uint64_t orientation_fallback =
+      0;                                 ///< aligned foot orientation unreachable: tarsus vertical
+  std::uint64_t nan_rejected = 0;        ///< ticks whose measurements had NaN/inf (held last goals)
+  std::uint64_t stale_joints = 0;        ///< ticks with joint data older than stale_timeout
+  std::uint64_t stale_imu = 0;           ///< ticks with IMU data older than stale_timeout
+  std::uint64_t invalid_pose = 0;        ///< ticks without a valid pose estimate
+  std::uint64_t stride_rejected = 0;     ///< stride generator input rejections
+  std::uint64_t impedance_clamped = 0;   ///< impedance deflections that hit max_deflection
+  std::uint64_t impedance_rejected = 0;  ///< impedance updates with a non-finite force
+  std::uint64_t stereo_frames = 0;       ///< camera frames processed
+  std::uint64_t stereo_invalid = 0;      ///< frames whose estimate was flagged invalid
 };
 
 /// Everything worth logging from one tick.
 struct ControllerTelemetry {
   PathCommand path;
-  BodyTwist twist;  ///< executed by the stride generator
-  TerrainSignals terrain;  ///< r_e, h_e (terrain map), r_p, h_p (proprioception)
+  BodyTwist twist;             ///< executed by the stride generator
+  TerrainSignals terrain;      ///< r_e, h_e (terrain map), r_p, h_p (proprioception)
   bool terrain_known = false;  ///< the map had data around the body
   AdaptationOutput adaptation;
   ProprioceptiveState proprio;
-  double body_roll_target = 0.0;   ///< [rad]
-  double body_pitch_target = 0.0;  ///< [rad]
+  double body_roll_target = 0.0;    ///< [rad]
+  double body_pitch_target = 0.0;   ///< [rad]
   Vec2 com_shift_G = Vec2::Zero();  ///< [m]
   PerLeg<double> delta_z{};         ///< impedance output (10) [m]
   PerLeg<double> F_z{};             ///< ground reaction along z_L from (1) [N]
   PerLeg<bool> stance{};
-  PerLeg<Vec3> p_LF_cmd{};      ///< foot tip target handed to the IK, in L [m]
+  PerLeg<Vec3> p_LF_cmd{};       ///< foot tip target handed to the IK, in L [m]
   PerLeg<IkStatus> ik_status{};  ///< IK outcome per leg
   int num_stance = 0;
   bool walking = false;
@@ -96,9 +97,9 @@ class Controller {
 
   /// One stereo frame (camera rate): runs exteroceptive perception with the pose of the last
   /// Update and writes r_e, h_e into the terrain map. `X_BC`: left camera in B.
-  const perception::ExteroceptiveResult& ProcessStereoFrame(const perception::StereoImages& images,
-                                                const perception::StereoIntrinsics& intrinsics,
-                                                const Pose3& X_BC, double stamp);
+  const perception::ExteroceptiveResult& ProcessStereoFrame(
+      const perception::StereoImages& images, const perception::StereoIntrinsics& intrinsics,
+      const Pose3& X_BC, double stamp);
 
   const ControllerTelemetry& telemetry() const { return telemetry_; }
   /// Result of the last stereo frame (before it entered the map).

@@ -63,7 +63,9 @@ TEST_F(ControllerTest, StandsStillBeforeStartup) {
   robot_.m.q = c.standing_goals();
   const auto goals = c.Update(robot_.m, kDt);
   for (int i = 0; i < kNumJoints; ++i) {
-    EXPECT_NEAR(goals[static_cast<std::size_t>(i)], c.standing_goals()[static_cast<std::size_t>(i)], 1e-6) << i;
+    EXPECT_NEAR(goals[static_cast<std::size_t>(i)], c.standing_goals()[static_cast<std::size_t>(i)],
+                1e-6)
+        << i;
   }
   EXPECT_FALSE(c.telemetry().walking);
   EXPECT_EQ(c.faults().ik_out_of_reach, 0u);

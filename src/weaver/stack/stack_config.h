@@ -18,8 +18,8 @@ namespace weaver {
 
 /// Settings of the composition itself.
 struct ControllerConfig {
-  double startup_time = 1.0;      ///< stand still this long before walking [s]
-  double stale_timeout = 0.1;     ///< joint or IMU data older than this is stale [s]
+  double startup_time = 1.0;        ///< stand still this long before walking [s]
+  double stale_timeout = 0.1;       ///< joint or IMU data older than this is stale [s]
   bool inclination_enabled = true;  ///< sec 4.2.3 body posture and foot orientation
   /// Where the path follower's pose comes from: ground-truth (simulator pose, an approximation
   /// labelled in every summary) or leg-inertial (IMU yaw + stance-leg kinematics).
@@ -28,8 +28,10 @@ struct ControllerConfig {
   template <class V>
   void VisitFields(V& v) {
     v.Field("startup_time", startup_time, {"s", {0.0, 60.0}, "stand still before walking"});
-    v.Field("stale_timeout", stale_timeout, {"s", {0.001, 10.0}, "sensor data older than this is stale"});
-    v.Field("inclination_enabled", inclination_enabled, {"-", {}, "enable the inclination controller (sec 4.2.3)"});
+    v.Field("stale_timeout", stale_timeout,
+            {"s", {0.001, 10.0}, "sensor data older than this is stale"});
+    v.Field("inclination_enabled", inclination_enabled,
+            {"-", {}, "enable the inclination controller (sec 4.2.3)"});
     v.Enum("odometry", odometry, kOdometrySourceNames, "pose source of the path follower");
   }
 };
@@ -49,7 +51,8 @@ struct StackConfig {
 
   template <class V>
   void VisitFields(V& v) {
-    v.Section("robot", robot, "robot description (Table 1; link lengths chosen, docs/paper_to_code.md)");
+    v.Section("robot", robot,
+              "robot description (Table 1; link lengths chosen, docs/paper_to_code.md)");
     v.Section("controller", controller, "composition of the hybrid controller (Figure 4)");
     v.Section("path_follower", path_follower, "lookahead path follower, sec 4.1.2, Appendix A");
     v.Section("gait", gait, "stride trajectory generator, sec 4.2.1");
@@ -57,7 +60,8 @@ struct StackConfig {
     v.Section("inclination", inclination, "inclination controller, sec 4.2.3, Appendix A");
     v.Section("exteroceptive", exteroceptive, "stereo terrain perception (12)-(13), Appendix A");
     v.Section("terrain_map", terrain_map, "world-frame map of r_e, h_e (sec 4.3.1)");
-    v.Section("proprioceptive", proprioceptive, "proprioceptive terrain perception (14)-(18), Algorithm 1");
+    v.Section("proprioceptive", proprioceptive,
+              "proprioceptive terrain perception (14)-(18), Algorithm 1");
     v.Section("adaptation", adaptation, "adaptation (19)-(22), Table 2, sec 4.3.4 modes");
   }
 };

@@ -1,0 +1,58 @@
+// Closed-loop simulation tests: the whole stack walking the simulated robot in small scenes.
+
+#include "weaver/experiments/run.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace weaver::experiments {
+namespace {
+
+std::string Data(const std::string& name) {
+  return std::string(WEAVER_SOURCE_DIR) + "/tests/data/" + name;
+}
+
+WeaverConfig FastConfig() {
+  WeaverConfig c;
+  c.runner.perception_in_all_modes = false;  // keep the tests short: no cameras when unused
+  return c;
+}
+
+TEST(RunTest, WalksOneMetreStraightOnFlatGround) {
+  RunRequest r;
+  r.scenario = Data("flat_1m.yaml");
+  r.mode = "non-adaptive";
+  r.max_time_s = 30.0;
+  const RunSummary s = RunScenario(FastConfig(), r);
+  EXPECT_TRUE(s.finished()) << s.message;
+  EXPECT_NEAR(s.distance_m, 1.0, 0.1);
+  // Non-adaptive stride: f = 0.6 Hz, stride length capped at 0.12 m -> at most 0.144 m/s.
+  EXPECT_GT(s.velocity_mean, 0.05);
+  EXPECT_LT(s.velocity_mean, 0.16);
+  EXPECT_EQ(s.faults.at(2).first, "ik_out_of_reach");
+  EXPECT_EQ(s.faults.at(2).second, 0);
+  EXPECT_TRUE(std::isfinite(s.cot_mean));
+}
+
+TEST(RunTest, StepsOntoBlocks) {
+  RunRequest r;
+  r.scenario = Data("step_block.yaml");
+  r.mode = "non-adaptive";
+  r.max_time_s = 60.0;
+  const RunSummary s = RunScenario(FastConfig(), r);
+  EXPECT_TRUE(s.finished()) << s.message;
+  ASSERT_EQ(s.segments.size(), 2u);
+  EXPECT_TRUE(s.segments[1].visited);
+  EXPECT_GT(s.segments[1].distance_m, 0.8);
+}
+
+TEST(RunTest, UnknownModeIsBadInput) {
+  RunRequest r;
+  r.scenario = Data("flat_1m.yaml");
+  r.mode = "turbo";
+  EXPECT_THROW(RunScenario(FastConfig(), r), ConfigError);
+}
+
+}  // namespace
+}  // namespace weaver::experiments
