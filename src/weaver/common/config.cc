@@ -7,7 +7,18 @@
 #include <set>
 #include <sstream>
 
+#include "weaver/common/yaml_text.h"
+
 namespace weaver {
+
+std::string ShowYamlNode(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
 namespace config_internal {
 
 /// One mapping being read: its node, key path and the keys visited so far.
@@ -28,14 +39,7 @@ std::string Join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-/// Renders a node compactly for error messages.
-std::string Show(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "null";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return out.c_str();
-}
+std::string Show(const YAML::Node& node) { return ShowYamlNode(node); }
 
 std::string FormatNumber(double value) {
   std::ostringstream s;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "weaver/common/config.h"
+#include "weaver/common/yaml_text.h"
 
 namespace weaver::sim {
 
@@ -39,13 +40,7 @@ constexpr std::array<SurfacePreset, 6> kSurfaces = {{{"plastic", 0.6},
 
 constexpr std::array<const char*, 4> kTypeNames = {"flat", "slope", "blocks", "rough"};
 
-std::string Show(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "null";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return out.c_str();
-}
+std::string Show(const YAML::Node& node) { return ShowYamlNode(node); }
 
 std::string Num(double value) {
   std::ostringstream s;
