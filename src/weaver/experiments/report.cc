@@ -102,7 +102,7 @@ std::string LineChart(const std::string& title, const std::string& y_label,
     svg += "<line x1='" + Fmt(px(s.x_begin), 1) + "' y1='" + Fmt(T, 0) + "' x2='" +
            Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) +
            "' stroke='#bbb' stroke-dasharray='3,3'/>";
-    svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T + 12, 0) +
+    svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T - 3, 0) +
            "' text-anchor='middle' fill='#777'>" + Escape(s.name) + "</text>";
   }
   // Axes and ticks.
