@@ -4,7 +4,7 @@ if(TARGET weaver)
     config_roundtrip shipped_config_is_current bad_config_unknown_key bad_config_missing_key
     bad_config_wrong_type bad_config_out_of_range bad_mode malformed_scenario run_short_course
     experiment_survives_crash bad_calibration_data
-    calibrate_fits_shipped_tuples)
+    calibrate_fits_shipped_tuples run_leg_inertial_odometry)
   foreach(case ${_cli_cases})
     add_test(NAME cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh ${case}

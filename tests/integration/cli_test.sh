@@ -87,6 +87,17 @@ PY
     head -1 "$tmp/r/timeseries.csv" | grep -q "r_e,h_e" || fail "timeseries header"
     "$weaver" config --config "$tmp/r/config.yaml" > /dev/null || fail "written config.yaml does not load"
     ;;
+  run_leg_inertial_odometry)
+    bad_config 's/^  odometry: ground-truth/  odometry: leg-inertial/'
+    expect_exit 0 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive --config "$tmp/bad.yaml" --out "$tmp/r" --no-progress
+    python3 - "$tmp/r/summary.json" <<'PY' || fail "leg-inertial odometry summary"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["odometry"]["source"] == "leg-inertial", s["odometry"]
+assert 0.0 < s["odometry"]["drift_pct"] < 30.0, s["odometry"]
+assert any("leg-inertial" in a for a in s["approximations"])
+PY
+    ;;
   experiment_survives_crash)
     # Seed 2's run is made to crash (test hook); seed 1's results must survive and be reported.
     WEAVER_TEST_CRASH_SEED=2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" \

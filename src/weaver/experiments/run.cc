@@ -11,6 +11,7 @@
 #include "weaver/common/angles.h"
 #include "weaver/experiments/timeseries.h"
 #include "weaver/model/robot_model.h"
+#include "weaver/navigation/leg_inertial_odometry.h"
 #include "weaver/perception/image_io.h"
 #include "weaver/perception/stereo.h"
 #include "weaver/sim/mjcf.h"
@@ -113,10 +114,14 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   summary.scenario = scenario.name;
   summary.mode = request.mode;
   summary.seed = request.seed;
-  summary.odometry_source = "ground-truth";
+  const bool leg_odometry = config.stack.controller.odometry == OdometrySource::kLegInertial;
+  summary.odometry_source = OdometrySourceName(config.stack.controller.odometry);
   summary.approximations.push_back(
-      "odometry: the path follower uses the simulator's ground-truth body pose (visual-inertial "
-      "odometry is not implemented)");
+      leg_odometry
+          ? "odometry: leg-inertial (IMU attitude + stance-leg kinematics, stance from the gait "
+            "schedule) instead of the paper's visual-inertial odometry"
+          : "odometry: the path follower uses the simulator's ground-truth body pose "
+            "(visual-inertial odometry is not implemented)");
   std::filesystem::path out;
   if (!request.out_dir.empty()) {
     out = request.out_dir;
@@ -159,6 +164,19 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   Timeseries series(kColumns);
   std::vector<MetricSample> samples;
   const double x_start = world.X_WB().translation().x();
+  LegInertialOdometry odometry;
+  {
+    PoseEstimate initial;
+    const RollPitchYaw rpy = ToRollPitchYaw(world.X_WB().linear());
+    initial.p_WB = world.X_WB().translation();
+    initial.roll = rpy.roll;
+    initial.pitch = rpy.pitch;
+    initial.yaw = rpy.yaw;
+    initial.valid = true;
+    odometry.Reset(initial);
+  }
+  double path_length = 0.0;
+  Vec3 last_truth = world.X_WB().translation();
 
   summary.outcome = RunOutcome::kTimeout;
   summary.message = "time limit reached";
@@ -182,7 +200,24 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
       break;
     }
     const double t = world.time();
-    const Measurements m = ToMeasurements(world, world.readings());
+    Measurements m = ToMeasurements(world, world.readings());
+    path_length += (m.pose.p_WB - last_truth).head<2>().norm();
+    last_truth = m.pose.p_WB;
+    if (leg_odometry) {
+      // The controller navigates on the estimate; ground truth stays for evaluation only.
+      LegInertialMeasurement lm;
+      lm.stamp = t;
+      lm.rpy_WB = world.readings().imu.rpy;
+      for (LegId leg : kAllLegs) {
+        Vec5 q;
+        for (int j = 0; j < kJointsPerLeg; ++j)
+          q[j] = m.q[static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)))];
+        lm.p_BF[Idx(leg)] = model.X_BL(leg) * FootPosition(model.leg_geometry(), q);
+        lm.stance[Idx(leg)] = controller.telemetry().stance[leg];
+      }
+      odometry.Update(lm);
+      if (odometry.estimate().valid) m.pose = odometry.estimate();
+    }
     if (renderer && t >= next_frame) {
       next_frame += frame_period;
       if (renderer->Render(world.data_qpos(), world.nq(), t, &frame)) {
@@ -296,7 +331,12 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   summary.cot_mean = AveragedCot(samples, world.mass());
   const double walk_time = samples.size() >= 2 ? samples.back().t - samples.front().t : 0.0;
   summary.velocity_mean = walk_time > 0 ? (samples.back().x - samples.front().x) / walk_time : 0.0;
-  summary.odometry_drift_pct = 0.0;
+  // Drift: final position error of the navigation pose over the distance walked [%].
+  summary.odometry_drift_pct =
+      leg_odometry && path_length > 0.0
+          ? 100.0 * (odometry.estimate().p_WB - world.X_WB().translation()).head<2>().norm() /
+                path_length
+          : 0.0;
   summary.segments = ComputeSegmentMetrics(samples, spans, world.mass());
   const ControllerFaults& f = controller.faults();
   summary.faults = {{"ticks", static_cast<long>(f.ticks)},
