@@ -1,6 +1,6 @@
 weaver_add_module(experiments
   SOURCES metrics.cc run_summary.cc aggregate.cc timeseries.cc report.cc run.cc commands.cc
-          terrain_command.cc bench.cc
+          terrain_command.cc bench.cc sim_measurements.cc
   PUBLIC_DEPS weaver::common
   PRIVATE_DEPS weaver::stack weaver::sim nlohmann_json::nlohmann_json)
 

@@ -8,6 +8,7 @@
 
 #include "weaver/common/angles.h"
 #include "weaver/experiments/commands.h"
+#include "weaver/experiments/sim_measurements.h"
 #include "weaver/experiments/weaver_config.h"
 #include "weaver/kinematics/leg_kinematics.h"
 #include "weaver/perception/exteroceptive.h"
@@ -133,20 +134,8 @@ int BenchCommand(const BenchOptions& o) {
     while (Seconds(start, Clock::now()) < 3 * budget) {
       world.Step();
       const double t = world.time();
-      const auto& r = world.readings();
-      Measurements m;
-      m.t = t;
-      m.roll = r.imu.rpy.roll;
-      m.pitch = r.imu.rpy.pitch;
-      m.omega_B = r.imu.omega_WI_I;
-      m.imu_stamp = r.imu.stamp;
-      m.q = r.joints.q;
-      m.tau = r.joints.torque;
-      m.joint_stamp = std::min(r.joints.stamp[0], r.joints.stamp[1]);
+      const Measurements m = ToMeasurements(world);
       const Pose3 X_WB = world.X_WB();
-      m.pose.p_WB = X_WB.translation();
-      m.pose.yaw = ToRollPitchYaw(X_WB.linear()).yaw;
-      m.pose.valid = true;
       if (renderer && t >= next_frame) {
         next_frame += 1.0 / config.camera.rate;
         const auto r0 = Clock::now();

@@ -9,6 +9,7 @@
 
 #include "weaver/adaptation/adaptation.h"
 #include "weaver/common/angles.h"
+#include "weaver/experiments/sim_measurements.h"
 #include "weaver/experiments/timeseries.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/navigation/leg_inertial_odometry.h"
@@ -69,29 +70,6 @@ const std::vector<std::string> kColumns = {"t",
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
-}
-
-/// Measurements for the controller from the simulated sensors (and the pose source).
-Measurements ToMeasurements(const sim::World& world, const sim::SensorReadings& r) {
-  Measurements m;
-  m.t = world.time();
-  m.roll = r.imu.rpy.roll;
-  m.pitch = r.imu.rpy.pitch;
-  m.omega_B = r.imu.omega_WI_I;  // IMU axes are those of B
-  m.imu_stamp = r.imu.stamp;
-  m.q = r.joints.q;
-  m.tau = r.joints.torque;
-  m.joint_stamp = std::min(r.joints.stamp[0], r.joints.stamp[1]);
-  // Navigation pose: the simulator's (labelled "ground-truth" in the summary).
-  const Pose3 X_WB = world.X_WB();
-  const RollPitchYaw rpy = ToRollPitchYaw(X_WB.linear());
-  m.pose.p_WB = X_WB.translation();
-  m.pose.yaw = rpy.yaw;
-  m.pose.roll = rpy.roll;
-  m.pose.pitch = rpy.pitch;
-  m.pose.stamp = m.t;
-  m.pose.valid = true;
-  return m;
 }
 
 }  // namespace
@@ -200,7 +178,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
       break;
     }
     const double t = world.time();
-    Measurements m = ToMeasurements(world, world.readings());
+    Measurements m = ToMeasurements(world);
     path_length += (m.pose.p_WB - last_truth).head<2>().norm();
     last_truth = m.pose.p_WB;
     if (leg_odometry) {
