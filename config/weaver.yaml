@@ -71,6 +71,8 @@ controller:  # composition of the hybrid controller (Figure 4)
   stale_timeout: 0.1                      # [s] sensor data older than this is stale
   inclination_enabled: true               # enable the inclination controller (sec 4.2.3)
   odometry: ground-truth                  # pose source of the path follower (ground-truth|leg-inertial)
+  nesm_slow_below: 0.008                  # [m] walk slower when the last step's NESM fell below this (0: off; chosen)
+  nesm_min_speed_scale: 0.5               # lowest speed factor of the NESM rule (chosen)
 
 path_follower:  # lookahead path follower, sec 4.1.2, Appendix A
   v_x_max: 0.35                           # [m/s] V_x,max of (5); paper gives only the ratio, 0.35 = its flat-ground maximum speed
@@ -94,7 +96,7 @@ gait:  # stride trajectory generator, sec 4.2.1
   frequency_filter_time: 0.3              # [s] time constant of the 2nd-order stride frequency filter
 
 impedance:  # impedance controller (10)-(11), Appendix A
-  omega0: 0.89                            # [rad/s] natural frequency sqrt(c_virt/m_virt) of (10)
+  omega0: 5.592                           # [rad/s] natural frequency sqrt(c_virt/m_virt) of (10): Appendix A's 0.89 read as Hz (criterion in docs/paper_to_code.md)
   damping_ratio: 0.7                      # damping ratio D = b_virt/(2 sqrt(m_virt c_virt)) of (10)
   c_virt: 1060.0                          # [N/m] initial virtual stiffness (Table 2 non-adaptive value)
   max_deflection: 0.06                    # [m] bound on |delta z_r| of (10)-(11)
@@ -187,9 +189,9 @@ proprioceptive:  # proprioceptive terrain perception (14)-(18), Algorithm 1
 adaptation:  # adaptation (19)-(22), Table 2, sec 4.3.4 modes
   mode: combined                          # adaptation approach (sec 4.3.4) (non-adaptive|exteroceptive|proprioceptive|combined)
   sigma_r: 0.5                            # roughness error threshold |r_e - r_p| of (19)
-  b: [29895.3817175, -215295.392299, 803920.142665, -1306954.78286]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)
-  c: [1.1, 7.043695928e-15, -1.6957455088e-14]  # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)
-  d: [0.0590085357863, 0.214778816711, 0.149689224661]  # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)
+  b: [8234.49916752, 142618.652534, -1268423.05592, 2062057.97508]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)
+  c: [0.936888945515, -2.47285376097, 4.33407391244]  # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)
+  d: [0.0922304835126, 1.12775806794, -0.327447665364]  # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)
   c_virt_min: 750.0                       # [N/m] virtual stiffness lower bound (Table 2)
   c_virt_max: 70340.0                     # [N/m] virtual stiffness upper bound (Table 2)
   c_virt_const: 1060.0                    # [N/m] non-adaptive virtual stiffness (Table 2)
@@ -207,8 +209,8 @@ sim:  # MuJoCo simulation of the robot, sensors and power
     solver_iterations: 50                 # Newton solver iterations
     solver_tolerance: 1e-08               # Newton solver tolerance
     foot_friction: 1.0                    # foot friction where no terrain segment sets one
-    max_contacts: 400                     # contact list size (nconmax)
-    max_constraint_rows: 1600             # constraint rows (njmax)
+    max_contacts: 600                     # contact list size (nconmax)
+    max_constraint_rows: 2400             # constraint rows (njmax)
     start_xy: [0.5, 0.0]                  # [m] start position of the body in W
     start_yaw: 0.0                        # [rad] start heading in W
     start_clearance: 0.003                # [m] initial gap between feet and ground

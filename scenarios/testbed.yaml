@@ -22,8 +22,15 @@ segments:
   - {name: C, type: blocks, length: 1.2, max_height: 0.226, block_size: 0.2, max_step: 0.1318}
   # "A mixture of sand, pebbles, river stones, crumbled concrete and bigger stones": grain
   # friction of gravel (D, F) and sand (E) from their friction angles (scenario.cc); F's bigger
-  # stones about as wide as the 0.144 m relief is high.
-  - {name: D, type: rough, length: 1.2, max_height: 0.056, feature_size: 0.08, surface: gravel}
-  - {name: E, type: rough, length: 1.0, max_height: 0.022, feature_size: 0.05, surface: sand}
-  - {name: F, type: rough, length: 1.2, max_height: 0.144, feature_size: 0.15, surface: gravel}
+  # stones about as wide as the 0.144 m relief is high. Loose pebbles (Wentworth's pebble class
+  # is 4-64 mm) lie on all three as free bodies; how many the paper's testbed had is not given,
+  # the densities are chosen (docs/paper_to_code.md): 17 stones, about what MuJoCo's
+  # constraint buffer and the 2-core budget allow (each stone adds six degrees of freedom and
+  # several heightfield contacts; 38 stones overflowed 1600 constraint rows).
+  - {name: D, type: rough, length: 1.2, max_height: 0.056, feature_size: 0.08, surface: gravel,
+     stones: {density: 8, size_min: 0.02, size_max: 0.05}}
+  - {name: E, type: rough, length: 1.0, max_height: 0.022, feature_size: 0.05, surface: sand,
+     stones: {density: 3, size_min: 0.02, size_max: 0.04}}
+  - {name: F, type: rough, length: 1.2, max_height: 0.144, feature_size: 0.15, surface: gravel,
+     stones: {density: 5, size_min: 0.03, size_max: 0.064}}
   - {name: G, type: flat, length: 1.0, surface: wood}

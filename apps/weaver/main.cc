@@ -5,10 +5,11 @@
 #include <exception>
 #include <string>
 
+#include "robot_command.h"
 #include "weaver/common/config.h"
 #include "weaver/experiments/commands.h"
-#include "weaver/hardware/commands.h"
 #include "weaver/experiments/view_command.h"  // viewer, mjcf, scenarios, --version (issue 15)
+#include "weaver/hardware/commands.h"
 
 namespace {
 
@@ -37,7 +38,10 @@ int main(int argc, char** argv) {
   run_cmd
       ->add_option("--mode", run.mode, "non-adaptive | exteroceptive | proprioceptive | combined")
       ->required();
-  run_cmd->add_option("--seed", run.seed, "random seed (terrain noise, sensors)");
+  run_cmd->add_option("--seed", run.seed,
+                      "random seed: draws the terrain relief and grass and the sensor noise");
+  run_cmd->add_flag("--fixed-terrain", run.fixed_terrain,
+                    "keep the scenario's own terrain; --seed then varies the sensor noise only");
   run_cmd->add_option("--config", run.config_path, "YAML configuration file");
   run_cmd->add_option("--out", run.out_dir, "output directory");
   run_cmd->add_option("--max-time", run.max_time_s, "simulated time limit [s] (0: automatic)");
@@ -86,7 +90,10 @@ int main(int argc, char** argv) {
   exp_cmd->add_option("--runs", exp.runs, "runs per mode");
   exp_cmd->add_option("--baseline", exp.baseline, "mode the reductions are computed against");
   exp_cmd->add_option("--jobs", exp.jobs, "runs in parallel (local backend)");
-  exp_cmd->add_option("--seed", exp.seed, "first seed; run i uses seed + i");
+  exp_cmd->add_option("--seed", exp.seed,
+                      "first seed; run i uses seed + i (its terrain draw and sensor noise)");
+  exp_cmd->add_flag("--fixed-terrain", exp.fixed_terrain,
+                    "every run on the scenario's own terrain; seeds vary the sensor noise only");
   exp_cmd->add_option("--config", exp.config_path, "YAML configuration file");
   exp_cmd->add_option("--set", exp.overrides, "override a config value for every run, key=value");
   auto* exp_out = exp_cmd->add_option("--out", exp.out_dir, "output directory");
@@ -130,6 +137,24 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--json", bench.json, "machine-readable output");
   bench_cmd->add_option("--seconds", bench.seconds, "measuring time per figure [s]");
 
+  weaver::apps::RobotOptions robot;
+  auto* robot_cmd = app.add_subcommand(
+      "robot", "the controller on the real Weaver (two Dynamixel buses, the 3DM-GX3-25 IMU)");
+  robot_cmd->add_option("--bus0", robot.bus0, "serial device of legs 1-3")->required();
+  robot_cmd->add_option("--bus1", robot.bus1, "serial device of legs 4-6")->required();
+  robot_cmd->add_option("--imu", robot.imu, "serial device of the IMU")->required();
+  robot_cmd->add_option("--left-camera", robot.left_camera, "OpenCV capture source (left)");
+  robot_cmd->add_option("--right-camera", robot.right_camera, "OpenCV capture source (right)");
+  robot_cmd->add_option("--scenario", robot.scenario, "course whose waypoints are the path");
+  robot_cmd->add_option("--mode", robot.mode,
+                        "non-adaptive | proprioceptive | exteroceptive | combined (cameras)");
+  robot_cmd->add_option("--config", robot.config_path, "YAML configuration file");
+  robot_cmd->add_option("--hardware", robot.hardware_config, "hardware (wiring) YAML file");
+  robot_cmd->add_option("--set", robot.overrides, "override one config value, key.path=value");
+  robot_cmd->add_option("--out", robot.out_dir, "output directory (robot.json, config.yaml)");
+  robot_cmd->add_option("--max-time", robot.max_time_s, "stop after this robot time [s]");
+  robot_cmd->add_flag("--dry-run", robot.dry_run, "check every device; torque stays off");
+
   const auto hardware = weaver::hardware::RegisterCommands(app);
 
   try {
@@ -155,6 +180,7 @@ int main(int argc, char** argv) {
     if (*terrain_cmd) return ex::TerrainCommand(terrain);
     if (*calibrate_cmd) return ex::CalibrateCommand(calibrate);
     if (*bench_cmd) return ex::BenchCommand(bench);
+    if (*robot_cmd) return weaver::apps::RobotCommand(robot);
     if (int code = 0; hardware->Run(&code)) return code;
   } catch (const weaver::ConfigError& e) {
     std::fprintf(stderr, "weaver: %s\n", e.what());

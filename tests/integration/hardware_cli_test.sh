@@ -4,6 +4,7 @@
 set -uo pipefail
 case_name=$1
 weaver=$2
+data="$(cd "$(dirname "$0")/.." && pwd)/data"
 tmp=$(mktemp -d)
 emu_pid=""
 cleanup() {
@@ -105,6 +106,38 @@ case "$case_name" in
     sed 's/^  protocol: 2 /  protocol: 3 /' "$tmp/hw.yaml" > "$tmp/proto.yaml"
     expect_exit 2 "$weaver" hardware-config --hardware "$tmp/proto.yaml"
     expect_err "bus.protocol: value 3"
+    ;;
+  robot_on_the_emulator)
+    # `weaver robot`: the closed loop on the servo chains and IMU of `weaver emulate`.
+    start_emulator --servos 30 --buses 2 --imu
+    imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
+    [ -n "$imu" ] || fail "no IMU device in $(cat "$tmp/emu.json")"
+    devs=(--bus0 "$bus0" --bus1 "$bus1" --imu "$imu")
+    expect_exit 2 "$weaver" robot "${devs[@]}" --mode turbo --out "$tmp/r0"
+    expect_err "--mode: value 'turbo'"
+    expect_exit 2 "$weaver" robot "${devs[@]}" --mode exteroceptive --out "$tmp/r0"
+    expect_err "needs --left-camera and --right-camera"
+    # Dry run: everything is read and checked, torque stays off.
+    expect_exit 0 "$weaver" robot "${devs[@]}" --dry-run --max-time 2 --out "$tmp/dry"
+    grep -q '"outcome": "timeout"' "$tmp/dry/robot.json" || fail "dry run: $(cat "$tmp/dry/robot.json")"
+    grep -q '"dry_run": true' "$tmp/dry/robot.json" || fail "dry run not recorded"
+    # Walking: stands up, walks on leg-inertial odometry, sits down and turns torque off.
+    expect_exit 0 "$weaver" robot "${devs[@]}" --scenario "$data/flat_1m.yaml" \
+      --mode non-adaptive --max-time 4 --out "$tmp/walk"
+    grep -q '"watchdog": "none"' "$tmp/walk/robot.json" || fail "watchdog: $(cat "$tmp/walk/robot.json")"
+    grep -q '"torque_off_confirmed": true' "$tmp/walk/robot.json" || fail "torque not off"
+    grep -q '"odometry": "leg-inertial"' "$tmp/walk/robot.json" || fail "odometry not recorded"
+    # SIGINT mid-walk: sit down, torque off, exit 1, outcome interrupted.
+    "$weaver" robot "${devs[@]}" --scenario "$data/flat_1m.yaml" --mode non-adaptive \
+      --out "$tmp/int" > "$tmp/out" 2> "$tmp/err" &
+    pid=$!
+    sleep 3
+    kill -INT "$pid"
+    wait "$pid"
+    got=$?
+    [ "$got" -eq 1 ] || { cat "$tmp/err"; fail "SIGINT: exit $got, expected 1"; }
+    grep -q '"outcome": "interrupted"' "$tmp/int/robot.json" || fail "SIGINT: $(cat "$tmp/int/robot.json")"
+    grep -q '"torque_off_confirmed": true' "$tmp/int/robot.json" || fail "SIGINT: torque not off"
     ;;
   *)
     fail "unknown case $case_name"

@@ -22,20 +22,21 @@ inline constexpr std::array<const char*, 4> kAdaptationModeNames = {"non-adaptiv
                                                                     "proprioceptive", "combined"};
 
 /// Coefficients of the adaptation polynomials (20)-(22). The paper does not publish them; these
-/// defaults were fitted in simulation by `scripts/calibrate-adaptation` (a sweep of constant
-/// parameter sets on five calibration courses, scenarios/calibration/, best stable CoT per course;
-/// tuples in config/calibration_tuples.csv; `weaver calibrate` fits them). In short:
-///  - c_virt(r) falls from ~3e4 N/m at r = 0 to the Table 2 floor for r >~ 0.3;
-///  - f_stride is 1.1 Hz everywhere: in simulation the fastest stride was also the cheapest
-///    stable one on every calibration course (the 100 W of the PCs dominate the CoT);
-///  - h_stride grows with h_e and r_ep.
+/// defaults were fitted in simulation by `scripts/calibrate-adaptation` the paper's way
+/// (efficiency and stability: the cheapest set that crosses all 5 terrain draws of a
+/// calibration course, trips no servo, stumbles and moves the body no more than the Table 2
+/// set; ties within one standard error go to the more conservative set; coordinate descent over
+/// the Table 2 ranges, f_stride every 0.1 Hz), on scenarios/calibration/ with the terrain side
+/// read by the walking robot. Tuples: config/calibration_tuples.csv; `weaver calibrate` fits
+/// them. Four courses gave a tuple (flat 0.9 Hz, slope 0.6, rough_low 0.7, rough_high 0.7); no
+/// set crossed every draw of the blocks course, which gave none (docs/results.md).
 struct AdaptationCoefficients {
   /// (20) c_virt = b0 + b1 r_ep + b2 r_ep^2 + b3 r_ep^3 [N/m per power of r_ep].
-  std::array<double, 4> b = {29895.3817175, -215295.392299, 803920.142665, -1306954.78286};
+  std::array<double, 4> b = {8234.49916752, 142618.652534, -1268423.05592, 2062057.97508};
   /// (21) f_stride = c0 + c1 r_ep + c2 r_ep^2 [Hz per power of r_ep].
-  std::array<double, 3> c = {1.1, 7.043695928e-15, -1.6957455088e-14};
+  std::array<double, 3> c = {0.936888945515, -2.47285376097, 4.33407391244};
   /// (22) h_stride = d0 + d1 h_e + d2 r_ep + h_p [m].
-  std::array<double, 3> d = {0.0590085357863, 0.214778816711, 0.149689224661};
+  std::array<double, 3> d = {0.0922304835126, 1.12775806794, -0.327447665364};
 };
 
 /// Terrain adaptation parameters (sec 4.3.3-4.3.4, Appendix A, Table 2).

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
+
+#include "weaver/adaptation/calibration.h"
 
 namespace weaver::adaptation {
 namespace {
@@ -110,28 +114,31 @@ TEST(AdaptTest, ClampsToTable2Ranges) {
   EXPECT_EQ(low.h_stride, config.h_stride_min);
 }
 
-TEST(AdaptTest, CalibratedDefaultsSoftenAndRaiseStridesWithRoughness) {
+TEST(AdaptTest, DefaultsAreTheFitOfTheCommittedCalibrationTuples) {
+  // The shipped coefficients are what `weaver calibrate` makes of config/calibration_tuples.csv
+  // (written by scripts/calibrate-adaptation): no hand edits between the two.
+  const std::vector<CalibrationTuple> tuples =
+      ReadCalibrationCsv(std::string(WEAVER_SOURCE_DIR) + "/config/calibration_tuples.csv");
+  ASSERT_GE(tuples.size(), kMinCalibrationTuples);
+  const AdaptationCoefficients fit = FitAdaptationCoefficients(tuples);
+  const AdaptationCoefficients shipped = AdaptationConfig{}.coefficients;
+  for (std::size_t i = 0; i < fit.b.size(); ++i) {
+    EXPECT_NEAR(shipped.b[i], fit.b[i], 1e-6 * std::max(1.0, std::abs(fit.b[i]))) << i;
+  }
+  for (std::size_t i = 0; i < fit.c.size(); ++i) EXPECT_NEAR(shipped.c[i], fit.c[i], 1e-9) << i;
+  for (std::size_t i = 0; i < fit.d.size(); ++i) EXPECT_NEAR(shipped.d[i], fit.d[i], 1e-9) << i;
+  // And the adapted parameters stay inside the Table 2 ranges over the whole roughness range of
+  // the perception (r_p,max = 1.25), extrapolation included.
   AdaptationConfig config;
   config.mode = AdaptationMode::kExteroceptive;
-  // Flat terrain: stiff, fast, low strides.
-  const AdaptationOutput flat = Adapt(config, {0.0, 0.0, 0.0, 0.0});
-  EXPECT_GT(flat.c_virt, 20e3);
-  EXPECT_NEAR(flat.f_stride, 1.1, kTol);
-  EXPECT_LT(flat.h_stride, 0.07);
-  // Rough terrain: soft (Table 2 floor), high strides.
-  const AdaptationOutput rough = Adapt(config, {0.5, 0.3, 0.0, 0.0});
-  EXPECT_NEAR(rough.c_virt, config.c_virt_min, 1e-6);
-  EXPECT_GT(rough.h_stride, 0.12);
-  // Monotone over the whole roughness range of the perception (r_p,max = 1.25).
-  double last_c = flat.c_virt;
-  double last_h = flat.h_stride;
-  for (double r = 0.05; r <= 1.25; r += 0.05) {
+  for (double r = 0.0; r <= 1.25; r += 0.05) {
     const AdaptationOutput out = Adapt(config, {r, 0.0, 0.0, 0.0});
-    EXPECT_LE(out.c_virt, last_c) << r;
-    EXPECT_GE(out.h_stride, last_h) << r;
-    EXPECT_NEAR(out.f_stride, 1.1, 1e-9) << r;
-    last_c = out.c_virt;
-    last_h = out.h_stride;
+    EXPECT_GE(out.c_virt, config.c_virt_min) << r;
+    EXPECT_LE(out.c_virt, config.c_virt_max) << r;
+    EXPECT_GE(out.f_stride, config.f_stride_min) << r;
+    EXPECT_LE(out.f_stride, config.f_stride_max) << r;
+    EXPECT_GE(out.h_stride, config.h_stride_min) << r;
+    EXPECT_LE(out.h_stride, config.h_stride_max) << r;
   }
 }
 

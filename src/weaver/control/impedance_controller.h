@@ -9,13 +9,17 @@ namespace weaver::control {
 /// Parameters of the impedance controller (YAML section "impedance").
 ///
 /// Appendix A writes "omega0 = c_virt / m_virt = 0.89 s^-1", which is dimensionally
-/// inconsistent; we read omega0 as the natural frequency omega0 = sqrt(c_virt / m_virt) in
-/// rad/s. With the damping ratio D = b_virt / (2 sqrt(m_virt c_virt)) the virtual mass and
+/// inconsistent. omega0 is the natural frequency sqrt(c_virt / m_virt) [rad/s]; of the
+/// readings the printed number allows (0.89 rad/s, omega0^2 = 0.89 s^-2, 0.89 Hz) the one kept
+/// is the one under which low virtual stiffness moves the body more on flat ground than high
+/// stiffness, the paper's qualitative claim (criterion fixed in advance, docs/paper_to_code.md;
+/// `scripts/measure-mechanisms`): only 0.89 Hz passes, omega0 = 2 pi 0.89 = 5.592 rad/s.
+/// With the damping ratio D = b_virt / (2 sqrt(m_virt c_virt)) the virtual mass and
 /// damper follow from the stiffness: m_virt = c_virt / omega0^2, b_virt = 2 D c_virt / omega0.
 /// omega0 and D are held while the adaptation changes c_virt (20), so the foot's dynamics keep
 /// their speed and damping and only the static compliance -F_z / c_virt changes.
 struct ImpedanceConfig {
-  double omega0 = 0.89;          ///< natural frequency sqrt(c_virt / m_virt) [rad/s]
+  double omega0 = 5.592;         ///< natural frequency sqrt(c_virt / m_virt) [rad/s]
   double damping_ratio = 0.7;    ///< D of Appendix A [-]
   double c_virt = 1.06e3;        ///< initial (non-adaptive, Table 2) virtual stiffness [N/m]
   double max_deflection = 0.06;  ///< bound on |delta z_r| [m]
@@ -24,7 +28,10 @@ struct ImpedanceConfig {
   template <class V>
   void VisitFields(V& v) {
     v.Field("omega0", omega0,
-            {"rad/s", {0.01, 100.0}, "natural frequency sqrt(c_virt/m_virt) of (10)"});
+            {"rad/s",
+             {0.01, 100.0},
+             "natural frequency sqrt(c_virt/m_virt) of (10): Appendix A's 0.89 read as Hz "
+             "(criterion in docs/paper_to_code.md)"});
     v.Field("damping_ratio", damping_ratio,
             {"-", {0.01, 10.0}, "damping ratio D = b_virt/(2 sqrt(m_virt c_virt)) of (10)"});
     v.Field("c_virt", c_virt,

@@ -46,8 +46,9 @@ TEST(ImpedanceControllerTest, StepResponseMatchesAnalyticSolution) {
   const ImpedanceConfig config;
   ImpedanceController imp(config);
   constexpr double kDt = 0.01;  // 100 Hz control tick
-  // RK4 error at w0 dt ~ 0.009 is ~1e-10 of the static deflection.
-  constexpr double kTolerance = 1e-9;
+  // RK4's global error grows as (w0 dt)^4: about 1e-5 of the static deflection at the
+  // configured w0 (5.6 rad/s, w0 dt = 0.056); allow twice that.
+  const double kTolerance = 2.0 * std::pow(config.omega0 * kDt, 4) * kForce / config.c_virt;
   double max_abs = 0.0;
   for (int i = 1; i <= 1500; ++i) {
     EXPECT_EQ(imp.Update(kForce, kDt), ImpedanceStatus::kOk);
@@ -60,10 +61,12 @@ TEST(ImpedanceControllerTest, StepResponseMatchesAnalyticSolution) {
 }
 
 TEST(ImpedanceControllerTest, Rk4ConvergesWithFourthOrder) {
-  // Coarse steps so the truncation error is far above rounding.
-  const double e1 = SimulateError(0.5, 6.0);
-  const double e2 = SimulateError(0.25, 6.0);
-  const double e3 = SimulateError(0.125, 6.0);
+  // Coarse steps so the truncation error is far above rounding: w0 dt = 0.445, 0.22, 0.11
+  // (inside RK4's stability limit of 2.8), over 5.3 natural periods.
+  const double unit = 1.0 / ImpedanceConfig{}.omega0;
+  const double e1 = SimulateError(0.445 * unit, 5.34 * unit);
+  const double e2 = SimulateError(0.2225 * unit, 5.34 * unit);
+  const double e3 = SimulateError(0.11125 * unit, 5.34 * unit);
   EXPECT_GT(e1 / e2, 12.0);
   EXPECT_LT(e1 / e2, 20.0);
   EXPECT_GT(e2 / e3, 13.0);
@@ -99,7 +102,8 @@ TEST(ImpedanceControllerTest, DeflectionIsBounded) {
 }
 
 TEST(ImpedanceControllerTest, StiffnessChangeKeepsStateContinuous) {
-  ImpedanceController imp(ImpedanceConfig{});
+  const ImpedanceConfig config;
+  ImpedanceController imp(config);
   constexpr double kDt = 0.01;
   for (int i = 0; i < 150; ++i) imp.Update(kForce, kDt);
   const double dz = imp.dz();
@@ -109,8 +113,10 @@ TEST(ImpedanceControllerTest, StiffnessChangeKeepsStateContinuous) {
   EXPECT_EQ(imp.dz_dot(), dz_dot);
   imp.Update(kForce, kDt);
   // The next tick moves by about dz_dot dt plus a second-order term: no jump.
-  const double accel_bound = 2.0 * (kForce / imp.m_virt() + 2 * 0.7 * 0.89 * std::abs(dz_dot) +
-                                    0.89 * 0.89 * std::abs(dz));
+  const double w0 = config.omega0;
+  const double accel_bound =
+      2.0 * (kForce / imp.m_virt() + 2 * config.damping_ratio * w0 * std::abs(dz_dot) +
+             w0 * w0 * std::abs(dz));
   EXPECT_LE(std::abs(imp.dz() - dz), std::abs(dz_dot) * kDt + accel_bound * kDt * kDt);
 }
 

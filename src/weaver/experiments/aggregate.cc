@@ -59,6 +59,49 @@ SegmentStats StatsOf(const std::vector<const RunSummary*>& runs, const std::stri
   return {ComputeMeanStd(cot), ComputeMeanStd(vr), ComputeMeanStd(vp)};
 }
 
+/// Simulator diagnostics of segment `name` ("total": the whole run) over every run of a set that
+/// wrote a summary, finished or not (a stalled run shows why it stalled): counts per metre of
+/// progress over all runs, shares and power terms as means over runs.
+json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
+                  const std::string& name) {
+  double distance = 0.0, toe = 0.0, stumbles = 0.0;
+  int trips = 0;
+  std::vector<double> slip, limit, lost, power[9];
+  for (const auto& r : runs) {
+    if (r.mode != mode || !r.summary || r.summary->physics.empty()) continue;
+    const SegmentPhysics* p = name == "total" ? &r.summary->physics_total : nullptr;
+    for (const auto& seg : r.summary->physics) {
+      if (p == nullptr && seg.name == name) p = &seg;
+    }
+    if (p == nullptr || (p->distance_m <= 0.0 && p->toe_strikes == 0 && p->stumbles == 0)) continue;
+    distance += std::max(p->distance_m, 0.0);
+    toe += p->toe_strikes;
+    stumbles += p->stumbles;
+    trips += p->overload_trips;
+    slip.push_back(p->slip_speed);
+    limit.push_back(p->torque_limit_share);
+    lost.push_back(p->speed_lost);
+    const PowerTerms& w = p->power_w;
+    const double terms[9] = {w.computers,  w.peripherals, w.electronics, w.copper, w.gear,
+                             w.mechanical, w.absorbed,    w.regulator,   w.total};
+    for (int i = 0; i < 9; ++i) power[i].push_back(terms[i]);
+  }
+  if (slip.empty()) return nullptr;
+  const double per_m = distance > 0.0 ? 1.0 / distance : std::nan("");
+  static const char* kTerms[9] = {"computers",  "peripherals", "electronics", "copper", "gear",
+                                  "mechanical", "absorbed",    "regulator",   "total"};
+  json w = json::object();
+  for (int i = 0; i < 9; ++i) w[kTerms[i]] = Num(ComputeMeanStd(power[i]).mean);
+  return {{"runs", static_cast<int>(slip.size())},
+          {"toe_strikes_per_m", Num(toe * per_m)},
+          {"stumbles_per_m", Num(stumbles * per_m)},
+          {"overload_trips", trips},
+          {"slip_speed", Num(ComputeMeanStd(slip).mean)},
+          {"torque_limit_share", Num(ComputeMeanStd(limit).mean)},
+          {"speed_lost", Num(ComputeMeanStd(lost).mean)},
+          {"power_w", w}};
+}
+
 }  // namespace
 
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
@@ -91,6 +134,9 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
     json set;
     set["cot_mean"] = Num(cot.mean);
     set["cot_std"] = Num(cot.std);
+    // Standard error of the mean CoT (sample standard deviation / sqrt(n)).
+    set["cot_se"] =
+        Num(cot.count > 1 ? cot.std / std::sqrt(static_cast<double>(cot.count)) : std::nan(""));
     set["velocity_mean"] = Num(ComputeMeanStd(velocities).mean);
     set["finished"] = static_cast<int>(finished.size());
     set["attempted"] = attempted;
@@ -106,6 +152,10 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
                     {"var_pitch", Num(st.var_pitch.mean)}};
     }
     set["segments"] = segs;
+    json physics = json::object();
+    for (const auto& name : segment_names) physics[name] = PhysicsStats(runs, mode, name);
+    physics["total"] = PhysicsStats(runs, mode, "total");
+    set["physics"] = physics;
     sets[mode] = set;
   }
   j["sets"] = sets;

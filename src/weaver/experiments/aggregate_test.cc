@@ -79,5 +79,64 @@ TEST(AggregateTest, SummaryJsonRoundTrip) {
   EXPECT_EQ(ToJson(back), ToJson(s));
 }
 
+TEST(AggregateTest, PhysicsArePerMetreOverEveryRunOfTheSet) {
+  // Stumbles per metre pool the counts and distances of all runs (a stalled run included);
+  // shares and power terms are means over runs.
+  auto with_physics = [](RunSummary s, int stumbles, double distance, double copper) {
+    SegmentPhysics p;
+    p.name = "A";
+    p.stumbles = stumbles;
+    p.distance_m = distance;
+    p.torque_limit_share = 0.1 * stumbles;
+    p.power_w.copper = copper;
+    s.physics = {p};
+    s.physics_total = p;
+    s.physics_total.name = "total";
+    return s;
+  };
+  std::vector<RunRecord> runs = {
+      {"non-adaptive", 1, "d1", with_physics(MakeRun("non-adaptive", 1, 50.0, 0.004), 2, 1.0, 80.0),
+       ""},
+      {"non-adaptive", 2, "d2",
+       with_physics(MakeRun("non-adaptive", 2, 0.0, 0.004, RunOutcome::kTimeout), 6, 0.25, 120.0),
+       ""},
+  };
+  const auto j = nlohmann::json::parse(
+      AggregateExperiment("testbed", 2, "non-adaptive", {"non-adaptive"}, runs));
+  const auto& a = j["sets"]["non-adaptive"]["physics"]["A"];
+  EXPECT_EQ(a["runs"].get<int>(), 2);
+  EXPECT_NEAR(a["stumbles_per_m"].get<double>(), 8.0 / 1.25, 1e-12);
+  EXPECT_NEAR(a["torque_limit_share"].get<double>(), 0.4, 1e-12);
+  EXPECT_NEAR(a["power_w"]["copper"].get<double>(), 100.0, 1e-12);
+  EXPECT_NEAR(j["sets"]["non-adaptive"]["physics"]["total"]["stumbles_per_m"].get<double>(), 6.4,
+              1e-12);
+  // CoT statistics stay over the finished run only; its standard error needs two runs.
+  EXPECT_TRUE(j["sets"]["non-adaptive"]["cot_se"].is_null());
+}
+
+TEST(AggregateTest, SummaryJsonRoundTripKeepsPhysicsAndTerrainSeed) {
+  RunSummary s = MakeRun("combined", 3, 20.0, 0.001);
+  s.terrain_seed = 3;
+  s.terrain_from_run_seed = true;
+  SegmentPhysics p;
+  p.name = "A";
+  p.toe_strikes = 4;
+  p.overload_trips = 1;
+  p.slip_speed = 0.01;
+  p.power_w.gear = 12.5;
+  p.power_w.total = 300.0;
+  s.physics = {p};
+  s.physics_total = p;
+  s.physics_total.name = "total";
+  const RunSummary back = RunSummaryFromJson(ToJson(s));
+  EXPECT_EQ(back.terrain_seed, 3u);
+  EXPECT_TRUE(back.terrain_from_run_seed);
+  ASSERT_EQ(back.physics.size(), 1u);
+  EXPECT_EQ(back.physics[0].toe_strikes, 4);
+  EXPECT_DOUBLE_EQ(back.physics[0].power_w.gear, 12.5);
+  EXPECT_EQ(back.physics_total.name, "total");
+  EXPECT_EQ(ToJson(back), ToJson(s));
+}
+
 }  // namespace
 }  // namespace weaver::experiments

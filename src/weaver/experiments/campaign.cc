@@ -44,6 +44,7 @@ json EntryToJson(const CampaignEntry& e) {
           {"scenario", e.scenario},
           {"mode", e.mode},
           {"seed", e.seed},
+          {"fixed_terrain", e.fixed_terrain},
           {"config", e.config_path},
           {"overrides", e.overrides},
           {"max_time_s", e.max_time_s}};
@@ -75,6 +76,9 @@ CampaignEntry EntryFromJson(const json& j, const std::string& path,
   e.scenario = Get<std::string>(j, "scenario", path, problems);
   e.mode = Get<std::string>(j, "mode", path, problems);
   e.seed = Get<int>(j, "seed", path, problems, 1);
+  if (j.is_object() && j.contains("fixed_terrain")) {
+    e.fixed_terrain = Get<bool>(j, "fixed_terrain", path, problems, false);
+  }
   e.config_path = Get<std::string>(j, "config", path, problems);
   e.overrides = Get<std::vector<std::string>>(j, "overrides", path, problems);
   e.max_time_s = Get<double>(j, "max_time_s", path, problems);
@@ -296,6 +300,7 @@ std::vector<std::string> RunArguments(const fs::path& dir, const CampaignEntry& 
                                    "--out",
                                    EntryDir(dir, e).string(),
                                    "--no-progress"};
+  if (e.fixed_terrain) args.push_back("--fixed-terrain");
   if (!e.config_path.empty()) args.insert(args.end(), {"--config", e.config_path});
   if (e.max_time_s > 0) {
     std::ostringstream t;

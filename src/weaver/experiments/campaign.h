@@ -23,12 +23,13 @@ inline constexpr int kManifestVersion = 1;
 
 /// One run of a campaign.
 struct CampaignEntry {
-  std::string id;           ///< stable and unique within the campaign: "<set>-seed<N>"
-  std::string set;          ///< the set this run belongs to (an adaptation mode or a variant name)
-  std::string scenario;     ///< built-in course name or absolute path of a scenario file
-  std::string mode;         ///< adaptation mode of `weaver run --mode`
-  int seed = 1;             ///< `weaver run --seed`
-  std::string config_path;  ///< absolute path of a config file, or empty (defaults)
+  std::string id;        ///< stable and unique within the campaign: "<set>-seed<N>"
+  std::string set;       ///< the set this run belongs to (an adaptation mode or a variant name)
+  std::string scenario;  ///< built-in course name or absolute path of a scenario file
+  std::string mode;      ///< adaptation mode of `weaver run --mode`
+  int seed = 1;          ///< `weaver run --seed`
+  bool fixed_terrain = false;  ///< `weaver run --fixed-terrain` (manifest key optional, false)
+  std::string config_path;     ///< absolute path of a config file, or empty (defaults)
   std::vector<std::string> overrides;  ///< "key.path=value", passed as `weaver run --set`
   double max_time_s = 0.0;             ///< simulated time limit [s]; 0: automatic
 };

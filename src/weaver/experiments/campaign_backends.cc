@@ -123,6 +123,8 @@ std::size_t RunLocal(const fs::path& dir, const Campaign& campaign,
       const std::size_t idx = indices[next++];
       running[StartRun(dir, campaign.entries[idx], self)] = idx;
     }
+    std::fprintf(stderr, "\r[campaign %s] %zu / %zu runs done (%zu running)   ",
+                 campaign.scenario.c_str(), done, indices.size(), running.size());
     if (running.empty()) break;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
@@ -143,8 +145,6 @@ std::size_t RunLocal(const fs::path& dir, const Campaign& campaign,
       ++done;
     }
     running.erase(it);
-    std::fprintf(stderr, "\r[campaign %s] %zu / %zu runs done (%zu running)   ",
-                 campaign.scenario.c_str(), done, indices.size(), running.size());
   }
   std::fprintf(stderr, "\n");
   return done;

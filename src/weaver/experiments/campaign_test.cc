@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 
@@ -144,6 +145,26 @@ TEST_F(CampaignTest, RunArgumentsCarryEverythingTheEntrySays) {
   EXPECT_TRUE(has("--max-time", "12.5"));
   EXPECT_TRUE(has("--set", "adaptation.f_stride_const=0.7"));
   EXPECT_TRUE(has("--out", (dir_ / "runs" / "non-adaptive-seed5").string()));
+  EXPECT_EQ(std::count(args.begin(), args.end(), "--fixed-terrain"), 0);
+  c.entries[0].fixed_terrain = true;
+  const std::vector<std::string> fixed = RunArguments(dir_, c.entries[0]);
+  EXPECT_EQ(std::count(fixed.begin(), fixed.end(), "--fixed-terrain"), 1);
+}
+
+TEST_F(CampaignTest, FixedTerrainIsAnOptionalManifestKey) {
+  Campaign c = TwoModes();
+  c.entries[1].fixed_terrain = true;
+  const Campaign back = CampaignFromJson(CampaignToJson(c), "m.json");
+  EXPECT_FALSE(back.entries[0].fixed_terrain);
+  EXPECT_TRUE(back.entries[1].fixed_terrain);
+  // Manifests written before the key existed still load (the terrain is then drawn per seed).
+  std::string text = CampaignToJson(c);
+  for (std::size_t at; (at = text.find("\"fixed_terrain\"")) != std::string::npos;) {
+    const std::size_t end = text.find(',', at);
+    text.erase(at, end - at + 1);
+  }
+  const Campaign old = CampaignFromJson(text, "old.json");
+  EXPECT_FALSE(old.entries[1].fixed_terrain);
 }
 
 TEST_F(CampaignTest, SlurmScriptIsAJobArrayOverTheRequestedEntries) {

@@ -129,8 +129,16 @@ int RunCommand(const RunOptions& o) {
       crash != nullptr && std::atoi(crash) == o.seed) {
     std::abort();
   }
-  RunRequest request{o.scenario,   o.mode,     o.seed,       o.out_dir,
-                     o.max_time_s, o.progress, o.frames_dir, o.on_sample};  // on_sample: issue 15
+  RunRequest request;
+  request.scenario = o.scenario;
+  request.mode = o.mode;
+  request.seed = o.seed;
+  request.fixed_terrain = o.fixed_terrain;
+  request.out_dir = o.out_dir;
+  request.max_time_s = o.max_time_s;
+  request.progress = o.progress;
+  request.frames_dir = o.frames_dir;
+  request.on_sample = o.on_sample;  // issue 15
   const RunSummary s = RunScenario(config, request);
   std::fprintf(stderr, "%s %s seed %d: %s (%s) after %.1f s, %.2f m, CoT %.2f, %.3f m/s\n",
                s.scenario.c_str(), s.mode.c_str(), s.seed, OutcomeName(s.outcome),
@@ -172,7 +180,10 @@ Campaign ExperimentCampaign(const ExperimentOptions& o) {
   LoadWeaverConfig(o.config_path, o.overrides);  // validate before anything runs
   Campaign c = MakeExperimentCampaign(o.scenario, scenario.name, modes, o.runs, o.seed, baseline,
                                       o.config_path, o.max_time_s);
-  for (auto& e : c.entries) e.overrides = o.overrides;
+  for (auto& e : c.entries) {
+    e.overrides = o.overrides;
+    e.fixed_terrain = o.fixed_terrain;
+  }
   return c;
 }
 

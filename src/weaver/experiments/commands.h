@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "weaver/experiments/campaign_backends.h"
-
 #include "weaver/experiments/run.h"  // Recording, Timeseries forward declarations (issue 15)
 
 namespace weaver::experiments {
@@ -18,14 +17,15 @@ int ConfigCommand(const std::string& config_path);
 
 /// `weaver run` options (DESIGN.md command line).
 struct RunOptions {
-  std::string scenario = "testbed";   ///< built-in course name or YAML path
-  std::string mode = "non-adaptive";  ///< adaptation mode (sec 4.3.4)
-  int seed = 1;                       ///< terrain and sensor-noise seed
-  std::string config_path;            ///< empty: built-in defaults (= config/weaver.yaml)
-  std::string out_dir = "out/run";    ///< summary.json, timeseries.csv, config.yaml
-  double max_time_s = 0.0;            ///< 0: derived from the course length
-  bool progress = true;               ///< progress on stderr
-  std::string frames_dir;             ///< save the left camera image of every frame here (PNG)
+  std::string scenario = "testbed";    ///< built-in course name or YAML path
+  std::string mode = "non-adaptive";   ///< adaptation mode (sec 4.3.4)
+  int seed = 1;                        ///< terrain and sensor-noise seed
+  bool fixed_terrain = false;          ///< the scenario's own terrain; the seed varies noise only
+  std::string config_path;             ///< empty: built-in defaults (= config/weaver.yaml)
+  std::string out_dir = "out/run";     ///< summary.json, timeseries.csv, config.yaml
+  double max_time_s = 0.0;             ///< 0: derived from the course length
+  bool progress = true;                ///< progress on stderr
+  std::string frames_dir;              ///< save the left camera image of every frame here (PNG)
   std::vector<std::string> overrides;  ///< `--set key.path=value`, applied to the config
   /// Viewer (issue 15): see RunRequest::on_sample.
   std::function<void(const Recording&, const Timeseries&, bool done)> on_sample;
@@ -41,12 +41,13 @@ struct ExperimentOptions {
   std::string baseline;              ///< empty: non-adaptive (testbed) / exteroceptive (grass)
   int jobs = 1;                      ///< parallel runs (local backend)
   int seed = 1;                      ///< first seed; run i uses seed + i
+  bool fixed_terrain = false;        ///< every run on the scenario's own terrain draw
   std::string config_path;           ///< YAML configuration ("" = defaults)
   std::string out_dir = "out/experiment";  ///< manifest.json, experiment.json, report.html, runs/
   double max_time_s = 0.0;                 ///< per-run time limit; 0 from the course length [s]
-  std::vector<std::string> overrides;  ///< `--set key.path=value` for every run
-  std::string backend = "local";       ///< "local" (process pool) or "slurm" (job array)
-  SlurmOptions slurm;                  ///< job settings for --backend slurm
+  std::vector<std::string> overrides;      ///< `--set key.path=value` for every run
+  std::string backend = "local";           ///< "local" (process pool) or "slurm" (job array)
+  SlurmOptions slurm;                      ///< job settings for --backend slurm
   std::string manifest_path;  ///< run this manifest (e.g. a calibration sweep) instead of modes
   std::string collect_dir;    ///< `--collect DIR`: aggregate what has finished, run nothing
   std::string resume_dir;     ///< `--resume DIR`: run only the failed and missing entries

@@ -31,6 +31,11 @@ struct TickView {
   const stack::Measurements* m = nullptr;    ///< this tick's measurements
   const stack::ControllerData* c = nullptr;  ///< this tick's controller data
   const perception::ExteroceptiveResult* frame = nullptr;  ///< last stereo frame's result
+  /// Simulator diagnostics so far (sim/diagnostics.h): cumulative counts over the run.
+  int toe_strikes = 0;
+  int stumbles = 0;
+  double stance_slip_m = 0.0;  ///< [m]
+  int servos_at_limit = 0;     ///< servos with a saturated duty on this tick
 };
 
 /// One recorded quantity: its CSV name, how to read it, and where it goes in a MetricSample
@@ -42,7 +47,7 @@ struct Column {
 };
 
 /// Number of recorded columns.
-inline constexpr std::size_t kNumColumns = 39;
+inline constexpr std::size_t kNumColumns = 46;
 
 /// The column table, in timeseries.csv order.
 const std::array<Column, kNumColumns>& Columns();

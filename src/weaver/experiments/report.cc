@@ -307,6 +307,49 @@ std::string ProfileChart(const CourseProfile& p, const std::vector<SegmentSpan>&
   return svg + "</svg>";
 }
 
+/// Per set, the simulator diagnostics and the power breakdown of every segment and of the
+/// whole course (experiment.json sets.MODE.physics; criteria in sim/diagnostics.h).
+std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string>& modes,
+                          const std::vector<SegmentSpan>& segments) {
+  auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
+  std::string html =
+      "<h2>Why a set costs what it costs: simulator diagnostics and power per segment</h2>"
+      "<p>Over every run of the set (finished or not): toe strikes and stumbles per metre of "
+      "progress, mean slip speed of stance feet, share of servo time at the torque limit, "
+      "overload trips, speed lost against the nominal speed of (9), and the mean power of each "
+      "term [W]. Ground truth from the simulator, not available on the robot.</p>";
+  for (const auto& mode : modes) {
+    if (!j["sets"].contains(mode) || !j["sets"][mode].contains("physics")) continue;
+    const auto& phys = j["sets"][mode]["physics"];
+    html += "<h3>" + Escape(mode) +
+            "</h3><table><tr><th>segment</th><th>toe strikes/m</th><th>stumbles/m</th>"
+            "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>trips</th>"
+            "<th>speed lost [%]</th><th>PCs</th><th>periph.</th><th>servo standby</th>"
+            "<th>copper</th><th>gear</th><th>mechanical</th><th>total [W]</th></tr>";
+    std::vector<std::string> names;
+    for (const auto& s : segments) names.push_back(s.name);
+    names.push_back("total");
+    for (const auto& name : names) {
+      if (!phys.contains(name) || phys[name].is_null()) continue;
+      const auto& p = phys[name];
+      const auto& w = p["power_w"];
+      html += "<tr><td>" + Escape(name) + "</td><td>" + Fmt(num(p["toe_strikes_per_m"]), 1) +
+              "</td><td>" + Fmt(num(p["stumbles_per_m"]), 1) + "</td><td>" +
+              Fmt(1e3 * num(p["slip_speed"]), 1) + "</td><td>" +
+              Fmt(100.0 * num(p["torque_limit_share"]), 2) + "</td><td>" +
+              std::to_string(p["overload_trips"].get<int>()) + "</td><td>" +
+              Fmt(100.0 * num(p["speed_lost"]), 1) + "</td>";
+      for (const char* term :
+           {"computers", "peripherals", "electronics", "copper", "gear", "mechanical", "total"}) {
+        html += "<td>" + Fmt(num(w[term]), 1) + "</td>";
+      }
+      html += "</tr>";
+    }
+    html += "</table>";
+  }
+  return html;
+}
+
 }  // namespace
 
 BinnedSeries BinShare(const std::vector<const Timeseries*>& runs, const std::string& column,
@@ -425,6 +468,8 @@ std::string BuildReportHtml(const ReportInput& in) {
     }
     html += "</table>";
   }
+
+  html += PhysicsTables(j, modes, in.segments);
 
   // Figure 12/14 style.
   std::vector<Series> cot_series, param_series;

@@ -32,35 +32,36 @@ namespace {
 
 using WallClock = std::chrono::steady_clock;
 
-/// diagnostics.json: per segment and in total, the simulator diagnostics (sim/diagnostics.h)
-/// and the mean power of each term [W] (sim/power.h).
-std::string DiagnosticsJson(const sim::Diagnostics& d, const sim::PowerAccumulator& p) {
-  auto entry = [](const sim::SegmentDiagnostics& s, const sim::PowerEnergy& e) {
-    return nlohmann::json{{"name", s.name},
-                          {"toe_strikes", s.toe_strikes},
-                          {"stumbles", s.stumbles},
-                          {"stance_slip_m", s.stance_slip_m},
-                          {"slip_speed", s.slip_speed()},
-                          {"torque_limit_share", s.torque_limit_share()},
-                          {"overload_trips", s.overload_trips},
-                          {"speed_lost", s.speed_lost()},
-                          {"power_w",
-                           {{"computers", e.Mean(e.computers)},
-                            {"peripherals", e.Mean(e.peripherals)},
-                            {"electronics", e.Mean(e.electronics)},
-                            {"copper", e.Mean(e.copper)},
-                            {"gear", e.Mean(e.gear)},
-                            {"mechanical", e.Mean(e.mechanical)},
-                            {"absorbed", e.Mean(e.absorbed)},
-                            {"regulator", e.Mean(e.regulator)},
-                            {"total", e.Mean(e.total)}}}};
-  };
-  nlohmann::json j;
-  j["segments"] = nlohmann::json::array();
+/// The summary's diagnostics and power of one segment (sim/diagnostics.h, sim/power.h).
+SegmentPhysics PhysicsOf(const sim::SegmentDiagnostics& s, const sim::PowerEnergy& e) {
+  SegmentPhysics p;
+  p.name = s.name;
+  p.toe_strikes = s.toe_strikes;
+  p.stumbles = s.stumbles;
+  p.overload_trips = s.overload_trips;
+  p.stance_slip_m = s.stance_slip_m;
+  p.slip_speed = s.slip_speed();
+  p.torque_limit_share = s.torque_limit_share();
+  p.speed_lost = s.speed_lost();
+  p.distance_m = s.distance_m;
+  p.power_w = {e.Mean(e.computers), e.Mean(e.peripherals), e.Mean(e.electronics),
+               e.Mean(e.copper),    e.Mean(e.gear),        e.Mean(e.mechanical),
+               e.Mean(e.absorbed),  e.Mean(e.regulator),   e.Mean(e.total)};
+  return p;
+}
+
+void AddPhysics(const sim::Diagnostics& d, const sim::PowerAccumulator& p, RunSummary* summary) {
   for (std::size_t i = 0; i < d.segments().size(); ++i) {
-    j["segments"].push_back(entry(d.segments()[i], p.segments()[i]));
+    summary->physics.push_back(PhysicsOf(d.segments()[i], p.segments()[i]));
   }
-  j["total"] = entry(d.total(), p.total());
+  summary->physics_total = PhysicsOf(d.total(), p.total());
+  summary->physics_total.name = "total";
+}
+
+/// diagnostics.json: per servo, time at the torque limit and Overload errors over the run (the
+/// per-segment diagnostics are in summary.json "physics").
+std::string DiagnosticsJson(const sim::Diagnostics& d) {
+  nlohmann::json j;
   for (int i = 0; i < kNumJoints; ++i) {
     const std::string name = sim::JointName(static_cast<LegId>(i / kJointsPerLeg),
                                             static_cast<JointId>(i % kJointsPerLeg));
@@ -232,16 +233,23 @@ void DumpFrame(const RunRequest& request, const stack::StereoFrame& frame) {
 
 }  // namespace
 
+std::optional<std::uint32_t> RunTerrainSeed(const RunRequest& request) {
+  if (request.fixed_terrain) return std::nullopt;
+  return static_cast<std::uint32_t>(request.seed);
+}
+
 RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request) {
   const auto wall_start = WallClock::now();
   WeaverConfig config = config_in;
   const adaptation::AdaptationMode mode = ParseModeOrThrow(request.mode);
   config.stack.adaptation.mode = mode;
   const sim::Scenario scenario = sim::LoadScenario(request.scenario);
-  const sim::Terrain terrain = sim::BuildTerrain(scenario);
+  const sim::Terrain terrain = sim::BuildTerrain(scenario, 0.01, RunTerrainSeed(request));
   const model::RobotModel model(config.stack.robot, config.camera);
 
   RunSummary summary = StartSummary(config, request, scenario);
+  summary.terrain_seed = terrain.seed;
+  summary.terrain_from_run_seed = terrain.seed_from_run;
   const std::filesystem::path out = request.out_dir;
   // Cameras: the simulated robot renders a visual model with the grass (never in physics).
   const bool needs_camera = mode == adaptation::AdaptationMode::kExteroceptive ||
@@ -271,7 +279,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   Progress progress(request, terrain);
   // The viewer's recording (issue 15, docs/recording.md), sampled after every tick.
   RunRecorder recording(robot.world(), terrain, config.camera, kRecordingFrameRate);
-  // Simulator diagnostics and power breakdown per segment (issue 9), in diagnostics.json.
+  // Simulator diagnostics and power breakdown per segment (issue 9), in summary.json.
   sim::Diagnostics diagnostics(terrain);
   sim::PowerAccumulator power_terms(terrain.segments.size());
   const double duty_factor = gait::DutyFactorOf(config.stack.gait.type);
@@ -292,7 +300,15 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     last_truth = p;
     if (m.t >= next_log || controller.finished()) {
       next_log += log_period;
-      recorder.Record(ViewOf(robot, terrain, m, controller), controller.data().walking);
+      TickView view = ViewOf(robot, terrain, m, controller);
+      const sim::SegmentDiagnostics& so_far = diagnostics.total();
+      view.toe_strikes = so_far.toe_strikes;
+      view.stumbles = so_far.stumbles;
+      view.stance_slip_m = so_far.stance_slip_m;
+      for (const sim::ServoOutput& servo : robot.world().servo_outputs()) {
+        view.servos_at_limit += servo.limited ? 1 : 0;
+      }
+      recorder.Record(view, controller.data().walking);
     }
     recording.Sample(robot.world(), controller.data().pose.p_WB, controller.last_frame());
     if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), false);
@@ -305,11 +321,12 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), true);
   SetOutcome(loop, robot, terrain, &summary);
   Summarise(robot, terrain, controller, recorder, x_start, path_length, &summary);
+  AddPhysics(diagnostics, power_terms, &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
   if (!request.out_dir.empty()) {
     WriteFile(out / "timeseries.csv", recorder.series().ToCsv());
     WriteFile(out / "summary.json", ToJson(summary));
-    WriteFile(out / "diagnostics.json", DiagnosticsJson(diagnostics, power_terms));
+    WriteFile(out / "diagnostics.json", DiagnosticsJson(diagnostics));
     recording.SetRun(scenario.name, request.mode, request.seed, summary.approximations);
     recording.SetSignals(recorder.series());
     WriteFile(out / "recording.json", RecordingToJson(recording.recording()));

@@ -1,7 +1,9 @@
 #pragma once
 /// One closed-loop run of the simulated robot along a course (`weaver run`).
 
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "weaver/experiments/run_summary.h"
@@ -12,12 +14,14 @@ namespace weaver::experiments {
 struct Recording;  // viewer (issue 15)
 class Timeseries;
 
-
 /// What one `weaver run` does.
 struct RunRequest {
   std::string scenario = "testbed";   ///< built-in name or path
   std::string mode = "non-adaptive";  ///< adaptation mode (sec 4.3.4)
   int seed = 1;                       ///< terrain and sensor-noise seed
+  /// true: the scenario's own terrain (its `seed`) whatever the run seed, which then varies
+  /// the sensor noise only; false: the run seed also draws the terrain (BuildTerrain).
+  bool fixed_terrain = false;
   std::string out_dir;      ///< summary.json, timeseries.csv, config.yaml; "" writes nothing
   double max_time_s = 0.0;  ///< 0: from the course length
   bool progress = false;    ///< progress line on stderr
@@ -26,6 +30,10 @@ struct RunRequest {
   /// far, and once more with done = true at the end (the live view of `weaver run --view`).
   std::function<void(const Recording&, const Timeseries&, bool done)> on_sample;
 };
+
+/// The terrain seed a run uses: none (the scenario's own) when the terrain is fixed, else the
+/// run seed.
+std::optional<std::uint32_t> RunTerrainSeed(const RunRequest& request);
 
 /// Runs to the end of the course, a fall, a divergence or the time limit. Always returns a
 /// summary (and writes the files when out_dir is set), whatever the outcome. Bad input

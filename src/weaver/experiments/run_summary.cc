@@ -30,6 +30,56 @@ double NumOr(const json& j, const char* key, double fallback = std::nan("")) {
   return j[key].get<double>();
 }
 
+json PhysicsToJson(const SegmentPhysics& p) {
+  const PowerTerms& w = p.power_w;
+  return {{"name", p.name},
+          {"toe_strikes", p.toe_strikes},
+          {"stumbles", p.stumbles},
+          {"overload_trips", p.overload_trips},
+          {"stance_slip_m", Num(p.stance_slip_m)},
+          {"slip_speed", Num(p.slip_speed)},
+          {"torque_limit_share", Num(p.torque_limit_share)},
+          {"speed_lost", Num(p.speed_lost)},
+          {"distance_m", Num(p.distance_m)},
+          {"power_w",
+           {{"computers", Num(w.computers)},
+            {"peripherals", Num(w.peripherals)},
+            {"electronics", Num(w.electronics)},
+            {"copper", Num(w.copper)},
+            {"gear", Num(w.gear)},
+            {"mechanical", Num(w.mechanical)},
+            {"absorbed", Num(w.absorbed)},
+            {"regulator", Num(w.regulator)},
+            {"total", Num(w.total)}}}};
+}
+
+SegmentPhysics PhysicsFromJson(const json& j) {
+  SegmentPhysics p;
+  p.name = j.value("name", "");
+  p.toe_strikes = j.value("toe_strikes", 0);
+  p.stumbles = j.value("stumbles", 0);
+  p.overload_trips = j.value("overload_trips", 0);
+  p.stance_slip_m = NumOr(j, "stance_slip_m");
+  p.slip_speed = NumOr(j, "slip_speed");
+  p.torque_limit_share = NumOr(j, "torque_limit_share");
+  p.speed_lost = NumOr(j, "speed_lost");
+  p.distance_m = NumOr(j, "distance_m");
+  if (j.contains("power_w")) {
+    const json& w = j["power_w"];
+    PowerTerms& t = p.power_w;
+    t.computers = NumOr(w, "computers");
+    t.peripherals = NumOr(w, "peripherals");
+    t.electronics = NumOr(w, "electronics");
+    t.copper = NumOr(w, "copper");
+    t.gear = NumOr(w, "gear");
+    t.mechanical = NumOr(w, "mechanical");
+    t.absorbed = NumOr(w, "absorbed");
+    t.regulator = NumOr(w, "regulator");
+    t.total = NumOr(w, "total");
+  }
+  return p;
+}
+
 }  // namespace
 
 std::string ToJson(const RunSummary& s) {
@@ -37,6 +87,8 @@ std::string ToJson(const RunSummary& s) {
   j["scenario"] = s.scenario;
   j["mode"] = s.mode;
   j["seed"] = s.seed;
+  j["terrain"] = {{"seed", s.terrain_seed},
+                  {"drawn_by", s.terrain_from_run_seed ? "run seed" : "scenario (fixed)"}};
   j["outcome"] = OutcomeName(s.outcome);
   j["finished"] = s.finished();
   j["fell"] = s.fell();
@@ -65,6 +117,11 @@ std::string ToJson(const RunSummary& s) {
                     {"h_stride_mean", Num(m.h_stride_mean)}});
   }
   j["segments"] = segs;
+  if (!s.physics.empty()) {
+    json phys = json::array();
+    for (const auto& p : s.physics) phys.push_back(PhysicsToJson(p));
+    j["physics"] = {{"segments", phys}, {"total", PhysicsToJson(s.physics_total)}};
+  }
   json faults = json::object();
   for (const auto& [name, count] : s.faults) faults[name] = count;
   j["faults"] = faults;
@@ -79,6 +136,10 @@ RunSummary RunSummaryFromJson(const std::string& text) {
   s.scenario = j.at("scenario").get<std::string>();
   s.mode = j.at("mode").get<std::string>();
   s.seed = j.at("seed").get<int>();
+  if (j.contains("terrain")) {
+    s.terrain_seed = j["terrain"].value("seed", 0u);
+    s.terrain_from_run_seed = j["terrain"].value("drawn_by", "") == "run seed";
+  }
   const std::string outcome = j.value("outcome", "failed");
   for (RunOutcome o :
        {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout, RunOutcome::kFailed}) {
@@ -111,6 +172,10 @@ RunSummary RunSummaryFromJson(const std::string& text) {
     seg.f_stride_mean = NumOr(m, "f_stride_mean");
     seg.h_stride_mean = NumOr(m, "h_stride_mean");
     s.segments.push_back(seg);
+  }
+  if (j.contains("physics")) {
+    for (const auto& p : j["physics"].at("segments")) s.physics.push_back(PhysicsFromJson(p));
+    s.physics_total = PhysicsFromJson(j["physics"].at("total"));
   }
   if (j.contains("faults")) {
     for (const auto& [name, count] : j["faults"].items()) s.faults.emplace_back(name, count);

@@ -1,6 +1,7 @@
 #pragma once
 /// Result of one run (DESIGN.md `summary.json`), with JSON conversion.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -13,20 +14,54 @@ enum class RunOutcome { kFinished, kFell, kTimeout, kFailed };
 /// "finished", "fell", "timeout" or "failed".
 const char* OutcomeName(RunOutcome outcome);
 
+/// Mean power of each term over a segment [W] (sim/power.h PowerBreakdown, ServoBusPower).
+struct PowerTerms {
+  double computers = 0.0;    ///< on-board PCs
+  double peripherals = 0.0;  ///< cameras, IMU, bus adapters, network switch
+  double electronics = 0.0;  ///< servo standby current
+  double copper = 0.0;       ///< i^2 R in the servo motors
+  double gear = 0.0;         ///< gearbox loss
+  double mechanical = 0.0;   ///< positive joint output power
+  double absorbed = 0.0;     ///< losses paid by the load while braking (subtracted)
+  double regulator = 0.0;    ///< DC-DC conversion loss of the servo supply
+  double total = 0.0;        ///< at the battery
+};
+
+/// Simulator diagnostics of one segment or of the whole run (issue 9 item 6; criteria in
+/// sim/diagnostics.h), with its power breakdown.
+struct SegmentPhysics {
+  std::string name;                 ///< segment name, or "total"
+  int toe_strikes = 0;              ///< swing-phase collisions [-]
+  int stumbles = 0;                 ///< stance feet losing the ground [-]
+  int overload_trips = 0;           ///< servo Overload errors raised [-]
+  double stance_slip_m = 0.0;       ///< foot slip in stance, summed over legs [m]
+  double slip_speed = 0.0;          ///< mean slip speed of stance feet [m/s]
+  double torque_limit_share = 0.0;  ///< share of servo time at the torque limit [-]
+  double speed_lost = 0.0;          ///< 1 - distance / nominal distance of (9) [-]
+  double distance_m = 0.0;          ///< true progress along x in the segment [m]
+  PowerTerms power_w;               ///< mean power per term [W]
+};
+
 /// summary.json of one run (DESIGN.md keys).
 struct RunSummary {
-  std::string scenario;                          ///< course name
-  std::string mode;                              ///< adaptation mode
-  int seed = 0;                                  ///< run seed
-  RunOutcome outcome = RunOutcome::kFailed;      ///< how the run ended
-  std::string message;                           ///< why it ended (fall rule, MuJoCo warning, ...)
-  double time_s = 0.0;                           ///< simulated time [s]
-  double distance_m = 0.0;                       ///< progress along x from the start [m]
-  double cot_mean = 0.0;                         ///< (23) over the course part walked
-  double velocity_mean = 0.0;                    ///< distance / time [m/s]
+  std::string scenario;                      ///< course name
+  std::string mode;                          ///< adaptation mode
+  int seed = 0;                              ///< run seed
+  std::uint32_t terrain_seed = 0;            ///< seed the relief and grass were drawn from
+  bool terrain_from_run_seed = false;        ///< true: the run seed drew the terrain; false: fixed
+  RunOutcome outcome = RunOutcome::kFailed;  ///< how the run ended
+  std::string message;                       ///< why it ended (fall rule, MuJoCo warning, ...)
+  double time_s = 0.0;                       ///< simulated time [s]
+  double distance_m = 0.0;                   ///< progress along x from the start [m]
+  double cot_mean = 0.0;                     ///< (23) over the course part walked
+  double velocity_mean = 0.0;                ///< distance / time [m/s]
   std::string odometry_source = "ground-truth";  ///< navigation pose source
   double odometry_drift_pct = 0.0;       ///< final navigation position error / distance walked [%]
   std::vector<SegmentMetrics> segments;  ///< per-segment metrics (23)-(24)
+  /// Simulator diagnostics and power per segment (same order as segments) and in total; empty
+  /// for runs that have none (summary.json "physics").
+  std::vector<SegmentPhysics> physics;
+  SegmentPhysics physics_total;
   /// Controller fault counters, by name.
   std::vector<std::pair<std::string, long>> faults;
   /// Labels of approximations in force during the run.

@@ -47,6 +47,24 @@ TEST(RunTest, StepsOntoBlocks) {
   EXPECT_GT(s.segments[1].distance_m, 0.8);
 }
 
+TEST(RunTest, TheRunSeedDrawsTheTerrainUnlessItIsFixed) {
+  RunRequest r;
+  r.scenario = Data("step_block.yaml");  // scenario seed 5
+  r.seed = 8;
+  EXPECT_EQ(RunTerrainSeed(r), std::optional<std::uint32_t>(8u));
+  r.fixed_terrain = true;
+  EXPECT_EQ(RunTerrainSeed(r), std::nullopt);
+  // A run records the draw it walked on (a 0.1 s run: setup and the summary only).
+  r.max_time_s = 0.1;
+  RunSummary s = RunScenario(FastConfig(), r);
+  EXPECT_EQ(s.terrain_seed, 5u);
+  EXPECT_FALSE(s.terrain_from_run_seed);
+  r.fixed_terrain = false;
+  s = RunScenario(FastConfig(), r);
+  EXPECT_EQ(s.terrain_seed, 8u);
+  EXPECT_TRUE(s.terrain_from_run_seed);
+}
+
 TEST(RunTest, UnknownModeIsBadInput) {
   RunRequest r;
   r.scenario = Data("flat_1m.yaml");

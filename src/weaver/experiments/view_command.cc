@@ -51,7 +51,8 @@ std::unique_ptr<sim::ChaseRenderer> MakeChaseRenderer(const Recording& recording
                                                       const std::string& scenario,
                                                       const ChaseRendering& size,
                                                       sim::Terrain* terrain, std::string* error) {
-  *terrain = sim::BuildTerrain(sim::LoadScenario(scenario));
+  // The run's own terrain draw (summary.json "terrain"), which the recording carries.
+  *terrain = sim::BuildTerrain(sim::LoadScenario(scenario), 0.01, recording.terrain.seed);
   const model::RobotModel model(config.stack.robot);
   std::string mjcf = sim::BuildWorldMjcf(model, config.sim, *terrain, config.camera, true);
   // A sky for pictures (the cameras' model has none: their renderer turns the skybox off).

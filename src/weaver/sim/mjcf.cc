@@ -167,6 +167,17 @@ std::string BuildWorldMjcf(const model::RobotModel& robot, const SimConfig& conf
                 kTerrainFriction);
   xml += HeightfieldGeomMjcf(terrain, terrain_attributes);
   if (with_decoration) xml += GrassMjcf(terrain);
+  // Loose stones: free ellipsoids that collide with the ground, the robot and each other.
+  for (std::size_t k = 0; k < terrain.stones.size(); ++k) {
+    const Stone& st = terrain.stones[k];
+    Add(xml,
+        "<body name=\"stone_%zu\" pos=\"%.9g %.9g %.9g\" quat=\"%.9g 0 0 %.9g\">"
+        "<freejoint/><geom type=\"ellipsoid\" size=\"%.9g %.9g %.9g\" mass=\"%.9g\" "
+        "contype=\"3\" conaffinity=\"3\" condim=\"3\" friction=\"%.9g 0.005 0.0001\" "
+        "rgba=\"0.55 0.52 0.48 1\"/></body>\n",
+        k, st.p_W.x(), st.p_W.y(), st.p_W.z(), std::cos(0.5 * st.yaw), std::sin(0.5 * st.yaw),
+        st.half_size.x(), st.half_size.y(), st.half_size.z(), st.mass, st.friction);
+  }
 
   // The torso starts at the nominal stance height over the start point; World refines it.
   const double x0 = phys.start_xy[0];

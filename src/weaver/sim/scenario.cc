@@ -174,6 +174,31 @@ void ReadGrass(MapReader& parent, SegmentSpec* s) {
   s->grass = g;
 }
 
+void ReadStones(MapReader& parent, SegmentSpec* s) {
+  const YAML::Node node = parent.Get("stones", false);
+  if (!node.IsDefined()) return;
+  if (!node.IsMap()) {
+    parent.problems()->push_back(parent.Key("stones") +
+                                 ": expected a mapping {density, size_min, size_max, "
+                                 "rock_density}, got " +
+                                 Show(node));
+    return;
+  }
+  MapReader r(node, parent.Key("stones"), parent.problems());
+  StonesSpec st;
+  r.Number("density", 0.1, 200.0, "1/m^2", &st.density);
+  r.Number("size_min", 0.005, 0.2, "m", &st.size_min);
+  r.Number("size_max", 0.005, 0.3, "m", &st.size_max);
+  r.Number("rock_density", 1000.0, 4000.0, "kg/m^3", &st.rock_density, false);
+  r.Finish();
+  if (st.size_max < st.size_min) {
+    parent.problems()->push_back(parent.Key("stones") + ".size_max: value " +
+                                 std::to_string(st.size_max) + " is below size_min " +
+                                 std::to_string(st.size_min));
+  }
+  s->stones = st;
+}
+
 SegmentSpec ReadSegment(const YAML::Node& node, const std::string& path,
                         std::vector<std::string>* problems) {
   SegmentSpec s;
@@ -223,6 +248,7 @@ SegmentSpec ReadSegment(const YAML::Node& node, const std::string& path,
     if (!known) return s;
   }
   ReadGrass(r, &s);
+  ReadStones(r, &s);
   r.Finish();
   return s;
 }

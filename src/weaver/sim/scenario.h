@@ -32,6 +32,18 @@ struct GrassSpec {
   double slip_angle_deg = 45.0;
 };
 
+/// Loose stones lying on a segment: free rigid bodies in the physics, which roll, slide and
+/// tip when a foot lands on them (issue 9 item 3). Ellipsoids with axes drawn uniformly in
+/// [size_min, size_max], uniform yaw, uniform position over the segment's width.
+struct StonesSpec {
+  double density = 10.0;   ///< stones per m^2 of the segment, range [0.1, 200]
+  double size_min = 0.02;  ///< smallest axis (diameter) [m], range [0.005, 0.2]
+  double size_max = 0.05;  ///< largest axis (diameter) [m], range [size_min, 0.3]
+  /// Rock density [kg/m^3], range [1000, 4000]: 2650, the specific gravity 2.65 of quartz and
+  /// most soil solids (Das, Principles of Geotechnical Engineering, table of G_s).
+  double rock_density = 2650.0;
+};
+
 /// One segment of a course. Only the parameters of its type are meaningful.
 struct SegmentSpec {
   std::string name;
@@ -47,6 +59,7 @@ struct SegmentSpec {
   double max_step = 0.0;
   double feature_size = 0.0;  ///< rough: horizontal size of the bumps [m]
   std::optional<GrassSpec> grass;
+  std::optional<StonesSpec> stones;  ///< any type: loose stones on top of the relief
 };
 
 /// A whole course as read from its file.

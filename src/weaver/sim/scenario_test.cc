@@ -148,6 +148,25 @@ TEST(Scenario, OutOfRangeNamesValueAndRange) {
       << msg;
 }
 
+TEST(Scenario, StonesAreParsedAndValidated) {
+  const std::string with_stones =
+      Replace(kGood, "grass: {height: 0.3, density: 100, drag: 1}}",
+              "grass: {height: 0.3, density: 100, drag: 1}, stones: {density: 12, size_min: 0.02, "
+              "size_max: 0.04}}");
+  const Scenario sc = ParseScenario(with_stones, "s.yaml");
+  ASSERT_TRUE(sc.segments[3].stones.has_value());
+  EXPECT_DOUBLE_EQ(sc.segments[3].stones->density, 12.0);
+  EXPECT_DOUBLE_EQ(sc.segments[3].stones->rock_density, 2650.0);
+  EXPECT_FALSE(sc.segments[0].stones.has_value());
+  const std::string msg = ErrorOf(Replace(with_stones, "size_max: 0.04", "size_max: 0.01"));
+  EXPECT_NE(msg.find("segments[3].stones.size_max: value 0.01"), std::string::npos) << msg;
+  const std::string msg2 = ErrorOf(Replace(with_stones, "density: 12,", "density: 900,"));
+  EXPECT_NE(msg2.find("segments[3].stones.density: value '900' is out of range"), std::string::npos)
+      << msg2;
+  const std::string msg3 = ErrorOf(Replace(with_stones, "size_min: 0.02,", "colour: 3,"));
+  EXPECT_NE(msg3.find("segments[3].stones.colour"), std::string::npos) << msg3;
+}
+
 TEST(Scenario, UnknownSegmentTypeAndSurface) {
   const std::string msg = ErrorOf(Replace(kGood, "type: slope", "type: stairs"));
   EXPECT_NE(msg.find("segments[1].type: value 'stairs' is not one of"), std::string::npos) << msg;

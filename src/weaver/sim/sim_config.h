@@ -17,8 +17,8 @@ struct PhysicsConfig {
   int solver_iterations = 50;      ///< Newton iterations (uses 1-3 in practice)
   double solver_tolerance = 1e-8;  ///< Newton solver tolerance [-]
   double foot_friction = 1.0;      ///< rubber foot sliding friction where no segment sets one [-]
-  int max_contacts = 400;          ///< MuJoCo nconmax; a full list is a warning and fails the run
-  int max_constraint_rows = 1600;  ///< MuJoCo njmax; mjData holds 12 njmax^2 bytes
+  int max_contacts = 600;          ///< MuJoCo nconmax; a full list is a warning and fails the run
+  int max_constraint_rows = 2400;  ///< MuJoCo njmax; mjData holds 12 njmax^2 bytes
   std::array<double, 2> start_xy = {0.5, 0.0};  ///< start position of the body in W [m]
   double start_yaw = 0.0;                       ///< start heading in W [rad]
   double start_clearance = 0.003;  ///< feet start this far above the highest ground below them [m]

@@ -241,6 +241,39 @@ const GrassPatch* Terrain::GrassAt(double x) const {
   return nullptr;
 }
 
+namespace {
+
+/// The loose stones of one segment (see BuildTerrain in terrain.h).
+void PlaceStones(const SegmentSpec& s, double x_begin, double width, std::mt19937& rng,
+                 const Heightfield& hf, std::vector<Stone>* stones) {
+  const StonesSpec& st = *s.stones;
+  const int count = static_cast<int>(std::lround(st.density * s.length * width));
+  const double margin = 0.5 * st.size_max * std::sqrt(2.0);
+  if (s.length <= 2.0 * margin || width <= 2.0 * margin) return;
+  for (int k = 0; k < count; ++k) {
+    Stone stone;
+    for (int a = 0; a < 3; ++a) {
+      stone.half_size[a] = 0.5 * (st.size_min + (st.size_max - st.size_min) * Uniform01(rng));
+    }
+    stone.yaw = 2.0 * kPi * Uniform01(rng);
+    const double x = x_begin + margin + (s.length - 2.0 * margin) * Uniform01(rng);
+    const double y = -0.5 * width + margin + (width - 2.0 * margin) * Uniform01(rng);
+    // Highest relief under the footprint (its circumscribed square), sampled on the grid.
+    double z = -1e9;
+    for (double dx = -margin; dx <= margin + 1e-9; dx += hf.spacing) {
+      for (double dy = -margin; dy <= margin + 1e-9; dy += hf.spacing) {
+        z = std::max(z, hf.HeightAt(x + dx, y + dy));
+      }
+    }
+    stone.p_W = Vec3(x, y, z + stone.half_size.z() + 0.002);
+    stone.mass = st.rock_density * (4.0 / 3.0) * kPi * stone.half_size.prod();  // ellipsoid
+    stone.friction = s.friction;
+    stones->push_back(stone);
+  }
+}
+
+}  // namespace
+
 Terrain BuildTerrain(const Scenario& scenario, double spacing,
                      std::optional<std::uint32_t> terrain_seed) {
   if (!(spacing >= 0.002 && spacing <= 0.1)) {
@@ -282,6 +315,11 @@ Terrain BuildTerrain(const Scenario& scenario, double spacing,
       case SegmentType::kRough:
         FillRough(s, x, scenario.width, cols, course_rows, rng, &hf);
         break;
+    }
+    if (s.stones) {
+      std::seed_seq stone_seq{t.seed, static_cast<std::uint32_t>(i), 0x570e5u};
+      std::mt19937 stone_rng(stone_seq);
+      PlaceStones(s, x, scenario.width, stone_rng, hf, &t.stones);
     }
     SegmentInfo info;
     info.name = s.name;

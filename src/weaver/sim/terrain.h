@@ -45,6 +45,15 @@ struct GrassPatch {
   double slip_angle = 0.0;     ///< stem deflection angle at which it slides off a leg [rad]
 };
 
+/// One loose stone (a free ellipsoid in the physics), where it is placed at the start.
+struct Stone {
+  Vec3 p_W = Vec3::Zero();        ///< centre, resting just above the relief [m]
+  double yaw = 0.0;               ///< about z [rad]
+  Vec3 half_size = Vec3::Zero();  ///< semi-axes [m]
+  double mass = 0.0;              ///< [kg]
+  double friction = 1.0;          ///< sliding friction of the segment's surface [-]
+};
+
 /// Ground truth of one segment for evaluation.
 struct SegmentInfo {
   std::string name;
@@ -63,6 +72,7 @@ struct Terrain {
   double width = 0.91;  ///< course width [m]
   Heightfield hfield;
   std::vector<GrassPatch> grass;
+  std::vector<Stone> stones;  ///< loose stones (free bodies), drawn with the relief
   std::vector<SegmentInfo> segments;
   std::vector<Vec2> waypoints;  ///< [m] in W
   /// Seed the relief and grass blades were drawn from: the scenario's own seed, or the run's
@@ -94,6 +104,12 @@ struct Terrain {
 ///   rough:  sum of Gaussian bumps (sigma = feature_size/2, 3 per feature_size^2, amplitudes
 ///           uniform in [-1, 1]), faded to 0 over feature_size at both segment ends, then
 ///           shifted and scaled so that its max - min over the segment is max_height.
+///   stones (any type): round(density * length * width) ellipsoids (rounded pebbles and river
+///           stones; a box on a heightfield makes MuJoCo generate dozens of contacts), each
+///           axis uniform in [size_min, size_max], yaw uniform, centre uniform over the segment
+///           (kept half the largest edge inside its ends and the course width), resting 2 mm above
+///           the highest relief under its footprint; mass from rock_density. Drawn from a stream of
+///           their own, so adding stones leaves the relief unchanged.
 /// Throws std::invalid_argument if spacing is not in [0.002, 0.1] m.
 Terrain BuildTerrain(const Scenario& scenario, double spacing = 0.01,
                      std::optional<std::uint32_t> terrain_seed = std::nullopt);

@@ -120,6 +120,38 @@ TEST(Terrain, TerrainSeedsDifferAndAFixedSeedRepeats) {
   }
 }
 
+TEST(Terrain, LooseStonesLieOnTheirSegmentWithoutChangingTheRelief) {
+  Scenario s = LoadScenario("testbed");
+  const Terrain with = BuildTerrain(s, 0.01, 31u);
+  Scenario bare = s;
+  for (auto& seg : bare.segments) seg.stones.reset();
+  const Terrain without = BuildTerrain(bare, 0.01, 31u);
+  EXPECT_EQ(with.hfield.heights, without.hfield.heights);
+  EXPECT_TRUE(without.stones.empty());
+  std::size_t expected = 0;
+  for (const auto& seg : s.segments) {
+    if (seg.stones) expected += std::lround(seg.stones->density * seg.length * s.width);
+  }
+  ASSERT_GT(expected, 0u);
+  EXPECT_EQ(with.stones.size(), expected);
+  for (const Stone& st : with.stones) {
+    const int seg = with.SegmentAt(st.p_W.x());
+    ASSERT_GE(seg, 0);
+    const StonesSpec& spec = *s.segments[static_cast<std::size_t>(seg)].stones;
+    EXPECT_LE(std::abs(st.p_W.y()), 0.5 * s.width);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(2.0 * st.half_size[a], spec.size_min - 1e-12);
+      EXPECT_LE(2.0 * st.half_size[a], spec.size_max + 1e-12);
+    }
+    // Resting above the relief under its centre, never buried.
+    EXPECT_GT(st.p_W.z() - st.half_size.z(), with.hfield.HeightAt(st.p_W.x(), st.p_W.y()));
+    EXPECT_NEAR(st.mass, spec.rock_density * 4.0 / 3.0 * kPi * st.half_size.prod(), 1e-12);
+    EXPECT_DOUBLE_EQ(st.friction, with.segments[static_cast<std::size_t>(seg)].friction);
+  }
+  // Another terrain seed moves them.
+  EXPECT_NE(BuildTerrain(s, 0.01, 32u).stones.front().p_W, with.stones.front().p_W);
+}
+
 TEST(Terrain, LooseGroundFrictionFromFrictionAngles) {
   const Terrain& t = Testbed();
   EXPECT_NEAR(t.segments[3].friction, std::tan(40.0 * kPi / 180.0), 0.005);  // D gravel

@@ -55,7 +55,11 @@ World::World(const model::RobotModel& robot, const SimConfig& config, const Terr
   d_ = mj_makeData(m_);
   FillHeightfield(terrain_, m_, IdOf(m_, mjOBJ_HFIELD, kTerrainHfieldName));
   LookUpIds();
-  for (int b = 0; b < m_->nbody; ++b) mass_ += m_->body_mass[b];
+  // The robot's mass: the torso's subtree (loose stones are bodies of their own).
+  const int torso = IdOf(m_, mjOBJ_BODY, kTorsoBodyName);
+  for (int b = 0; b < m_->nbody; ++b) {
+    if (m_->body_rootid[b] == torso) mass_ += m_->body_mass[b];
+  }
   PlaceStanding();
 }
 

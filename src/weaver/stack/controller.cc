@@ -6,6 +6,7 @@
 #include "weaver/common/angles.h"
 #include "weaver/control/impedance_controller.h"
 #include "weaver/control/inclination_controller.h"
+#include "weaver/control/stability_margin.h"
 
 namespace weaver::stack {
 
@@ -83,6 +84,7 @@ ControllerStatus Controller::Update(const Measurements& m, double dt) {
   const std::uint64_t faults_before =
       faults_.stale_joints + faults_.stale_imu + faults_.invalid_pose;
   Estimate(m);
+  Assess();
   Navigate();
   Perceive();
   Adapt();
@@ -150,10 +152,46 @@ void Controller::EstimatePose(const Measurements& m) {
   if (!data_.pose.valid) ++faults_.invalid_pose;
 }
 
-// Navigate: body twist from the path follower (3)-(8); stand before startup and at the end.
+// Assess: NESM of the measured feet that were commanded to stance, in the gravity-aligned frame
+// G of the IMU's roll and pitch, the CoM taken at the body origin (the legs' mass is ignored:
+// an approximation). The margin swings with the gait (three feet between tripod switches,
+// six at them), so the speed follows the lowest margin of the last step, not the tick's.
+void Controller::Assess() {
+  const Eigen::Matrix3d R_GB =
+      (Eigen::AngleAxisd(data_.pitch, Vec3::UnitY()) * Eigen::AngleAxisd(data_.roll, Vec3::UnitX()))
+          .toRotationMatrix();
+  PerLeg<Vec3> p_GF{};
+  for (LegId leg : kAllLegs) p_GF[leg] = R_GB * data_.legs[leg].p_BF;
+  data_.nesm = control::ComputeNesm(p_GF, data_.stance, Vec3::Zero()).nesm;
+  // A step ends at a tripod switch; until the first one ends there is no step minimum yet.
+  if (walk_start_ >= 0.0 && stride_out_.all_stance_event) {
+    if (nesm_step_started_) {
+      data_.nesm_step_min = nesm_running_min_;
+      nesm_step_known_ = true;
+    }
+    nesm_running_min_ = data_.nesm;
+    nesm_step_started_ = true;
+  }
+  nesm_running_min_ = std::min(nesm_running_min_, data_.nesm);
+  const ControllerConfig& c = config_.controller;
+  data_.speed_scale = 1.0;
+  if (nesm_step_known_ && c.nesm_slow_below > 0.0 && data_.nesm_step_min < c.nesm_slow_below) {
+    data_.speed_scale =
+        std::clamp(data_.nesm_step_min / c.nesm_slow_below, c.nesm_min_speed_scale, 1.0);
+  }
+}
+
+// Navigate: body twist from the path follower (3)-(8), scaled by Assess; stand before startup
+// and at the end.
 void Controller::Navigate() {
   data_.path = navigation::PathCommand{};
   if (data_.pose.valid) data_.path = follower_.Update(estimation::ToPlanarPose(data_.pose));
+  if (data_.speed_scale < 1.0 && !data_.path.finished) {
+    data_.path.v_x *= data_.speed_scale;
+    data_.path.v_y *= data_.speed_scale;
+    data_.path.yaw_rate *= data_.speed_scale;
+    ++faults_.nesm_slowdown;
+  }
   data_.walking =
       data_.t >= config_.controller.startup_time && !data_.path.finished && data_.pose.valid;
 }

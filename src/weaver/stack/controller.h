@@ -6,7 +6,10 @@
 /// stages over mjData:
 ///   Estimate      attitude from the IMU, per-leg q, p_BF, J, foot force (1) (estimation/),
 ///                 body pose from the selected odometry (controller.odometry)
-///   Navigate      path follower (3)-(8) -> body twist command
+///   Assess        stability margin (NESM, Hirose et al. 2001) of the measured stance feet;
+///                 the walking speed is scaled down for the next step when the last step's
+///                 margin fell below controller.nesm_slow_below
+///   Navigate      path follower (3)-(8) -> body twist command (scaled by Assess)
 ///   Perceive      highest r_e, h_e of the terrain map around the body (sec 4.3.1) and the
 ///                 latest r_p, h_p of proprioception
 ///   Adapt         (19)-(22): c_virt, f_stride, h_stride
@@ -64,6 +67,7 @@ struct ControllerFaults {
   std::uint64_t stereo_frames = 0;       ///< camera frames processed
   std::uint64_t stereo_invalid = 0;      ///< frames whose estimate was flagged invalid
   std::uint64_t stereo_rejected = 0;     ///< frames whose size did not match the intrinsics
+  std::uint64_t nesm_slowdown = 0;       ///< ticks walked slower because of a low NESM
 
   /// The single field list: summary.json's fault map and any other listing are generated
   /// from it (names are part of the JSON contract).
@@ -83,6 +87,7 @@ struct ControllerFaults {
     v("stereo_frames", stereo_frames);
     v("stereo_invalid", stereo_invalid);
     v("stereo_rejected", stereo_rejected);
+    v("nesm_slowdown", nesm_slowdown);
   }
 };
 
@@ -117,6 +122,10 @@ struct ControllerData {
   Vec3 omega_B = Vec3::Zero();          ///< body angular rate in B [rad/s]
   PerLeg<estimation::LegState> legs{};  ///< q, p_BF, J_L, F of (1) per leg, once per tick
   estimation::PoseEstimate pose;        ///< navigation pose of the selected odometry
+  // Assess.
+  double nesm = 0.0;           ///< NESM of this tick's support feet [m] (0 with < 3 support feet)
+  double nesm_step_min = 0.0;  ///< lowest NESM of the last completed step [m] (0 before one)
+  double speed_scale = 1.0;    ///< factor on the path follower's twist from the margin [-]
   // Navigate.
   navigation::PathCommand path;  ///< path follower output (3)-(8)
   bool walking = false;          ///< past startup, on the path, with a valid pose
@@ -196,6 +205,7 @@ class Controller {
   bool MeasurementsValid(const Measurements& m) const;
   void Estimate(const Measurements& m);
   void EstimatePose(const Measurements& m);
+  void Assess();
   void Navigate();
   void Perceive();
   void Adapt();
@@ -225,6 +235,9 @@ class Controller {
   ControllerData data_;
   ControllerFaults faults_;
   double walk_start_ = -1.0;
+  double nesm_running_min_ = 0.0;   ///< lowest NESM since the last tripod switch [m]
+  bool nesm_step_started_ = false;  ///< a step (tripod switch to tripod switch) is under way
+  bool nesm_step_known_ = false;    ///< a step has completed: nesm_step_min is valid
 };
 
 }  // namespace weaver::stack

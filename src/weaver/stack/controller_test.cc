@@ -163,6 +163,37 @@ TEST_F(ControllerTest, WalksAlongThePathWithAtLeastThreeFeetDown) {
   EXPECT_EQ(c.faults().ik_out_of_reach, 0u);
 }
 
+TEST_F(ControllerTest, NesmIsComputedEveryTickAndSlowsTheWalkWhenLow) {
+  // Walking on flat ground, the margin of the support feet is positive and above the default
+  // bound, so the speed is untouched; with a bound above any reachable margin, every step after
+  // the first is walked at the lowest speed factor and counted.
+  auto walk = [&](double bound, double* max_scale_walking, double* min_nesm) {
+    StackConfig cfg = config_;
+    cfg.controller.nesm_slow_below = bound;
+    Controller c(cfg, model_);
+    c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
+    KinematicRobot robot = robot_;
+    robot.m.joints.q = c.standing_goals();
+    *max_scale_walking = 0.0;
+    *min_nesm = 1.0;
+    for (int i = 0; i < 800; ++i) {
+      c.Update(robot.m, kDt);
+      if (c.data().t > 3.0) {
+        *max_scale_walking = std::max(*max_scale_walking, c.data().speed_scale);
+        *min_nesm = std::min(*min_nesm, c.data().nesm);
+      }
+      robot.Advance(c);
+    }
+    return c.faults().nesm_slowdown;
+  };
+  double scale = 0.0, nesm = 0.0;
+  EXPECT_EQ(walk(config_.controller.nesm_slow_below, &scale, &nesm), 0u);
+  EXPECT_DOUBLE_EQ(scale, 1.0);
+  EXPECT_GT(nesm, config_.controller.nesm_slow_below);
+  EXPECT_GT(walk(1.0, &scale, &nesm), 400u);
+  EXPECT_DOUBLE_EQ(scale, config_.controller.nesm_min_speed_scale);
+}
+
 TEST_F(ControllerTest, LegInertialOdometryIsOwnedByTheController) {
   // The controller navigates on its own estimate: with the external pose frozen at the start,
   // the leg-inertial pose still advances along the path as the feet push the body.

@@ -24,6 +24,13 @@ struct ControllerConfig {
   /// Where the path follower's pose comes from: ground-truth (simulator pose, an approximation
   /// labelled in every summary) or leg-inertial (IMU yaw + stance-leg kinematics).
   estimation::OdometrySource odometry = estimation::OdometrySource::kGroundTruth;
+  /// The next step is walked slower when the last step's lowest NESM fell below this [m]; 0
+  /// turns the rule off. Chosen (the paper gives no bound) so that the rule never acts on flat
+  /// ground: 60 % of the lowest per-step NESM minimum measured walking flat ground on the
+  /// Table 2 grid (0.0128 m; docs/paper_to_code.md).
+  double nesm_slow_below = 0.008;
+  /// Lowest factor on the walking speed the NESM rule applies [-] (chosen).
+  double nesm_min_speed_scale = 0.5;
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -35,6 +42,12 @@ struct ControllerConfig {
             {"-", {}, "enable the inclination controller (sec 4.2.3)"});
     v.Enum("odometry", odometry, estimation::kOdometrySourceNames,
            "pose source of the path follower");
+    v.Field("nesm_slow_below", nesm_slow_below,
+            {"m",
+             {0.0, 0.5},
+             "walk slower when the last step's NESM fell below this (0: off; chosen)"});
+    v.Field("nesm_min_speed_scale", nesm_min_speed_scale,
+            {"-", {0.05, 1.0}, "lowest speed factor of the NESM rule (chosen)"});
   }
 };
 

@@ -1,0 +1,133 @@
+#include "robot_command.h"
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "weaver/adaptation/adaptation.h"
+#include "weaver/common/config.h"
+#include "weaver/experiments/closed_loop.h"
+#include "weaver/experiments/text_file.h"
+#include "weaver/experiments/weaver_config.h"
+#include "weaver/hardware/dynamixel_robot.h"
+#include "weaver/hardware/hardware_config.h"
+#include "weaver/hardware/robot_session.h"
+#include "weaver/model/robot_model.h"
+#include "weaver/sim/scenario.h"
+#include "weaver/stack/controller.h"
+
+namespace weaver::apps {
+
+namespace {
+
+const char* LoopEndName(experiments::LoopEnd end) {
+  switch (end) {
+    case experiments::LoopEnd::kFinished:
+      return "finished";
+    case experiments::LoopEnd::kStopped:
+      return "stopped";
+    case experiments::LoopEnd::kTimeout:
+      return "timeout";
+    case experiments::LoopEnd::kObserver:
+      return "interrupted";
+  }
+  return "unknown";
+}
+
+nlohmann::json FaultsJson(const stack::ControllerFaults& f) {
+  nlohmann::json j = nlohmann::json::object();
+  auto add = [&j](const char* name, std::uint64_t value) { j[name] = value; };
+  f.VisitFields(add);
+  return j;
+}
+
+}  // namespace
+
+int RobotCommand(const RobotOptions& o) {
+  experiments::WeaverConfig config = experiments::LoadWeaverConfig(o.config_path, o.overrides);
+  const std::optional<adaptation::AdaptationMode> mode = adaptation::ParseMode(o.mode);
+  if (!mode) {
+    throw ConfigError("command line", {"--mode: value '" + o.mode +
+                                       "' is not one of {non-adaptive, exteroceptive, "
+                                       "proprioceptive, combined}"});
+  }
+  const bool needs_camera = *mode == adaptation::AdaptationMode::kExteroceptive ||
+                            *mode == adaptation::AdaptationMode::kCombined;
+  if (needs_camera && (o.left_camera.empty() || o.right_camera.empty())) {
+    throw ConfigError("command line",
+                      {"--mode: value '" + o.mode + "' needs --left-camera and --right-camera"});
+  }
+  config.stack.adaptation.mode = *mode;
+  // No ground truth on a robot: the path follower runs on the controller's own estimate.
+  config.stack.controller.odometry = estimation::OdometrySource::kLegInertial;
+  const hardware::HardwareConfig hw = hardware::LoadHardwareConfig(o.hardware_config);
+  const sim::Scenario scenario = sim::LoadScenario(o.scenario);
+
+  const std::filesystem::path out = o.out_dir;
+  std::filesystem::create_directories(out);
+  experiments::WriteAtomically(out / "config.yaml", experiments::WeaverConfigYaml(config));
+
+  hardware::RobotDevices devices;
+  devices.bus = {o.bus0, o.bus1};
+  devices.imu = o.imu;
+  devices.left_camera = o.left_camera;
+  devices.right_camera = o.right_camera;
+  hardware::DynamixelRobot robot(devices, hw, config.stack.robot, o.dry_run);
+  const model::RobotModel model(config.stack.robot, config.camera);
+  stack::Controller controller(config.stack, model);
+  controller.SetPath(scenario.waypoints);
+  estimation::PoseEstimate start;
+  start.p_WB = Vec3(scenario.waypoints.front().x(), scenario.waypoints.front().y(),
+                    config.stack.robot.stance.height);
+  start.valid = true;
+  controller.SetInitialPose(start);
+
+  nlohmann::json result;
+  result["mode"] = o.mode;
+  result["scenario"] = scenario.name;
+  result["dry_run"] = o.dry_run;
+  result["odometry"] = "leg-inertial";
+  int code = 0;
+  {
+    hardware::StopOnSignals signals(&robot);
+    experiments::LoopOptions options;
+    options.max_time_s = o.max_time_s > 0.0 ? o.max_time_s : 1e9;
+    double next_status = 0.0;
+    auto on_tick = [&](const stack::Measurements& m) {
+      if (m.t >= next_status) {
+        next_status = m.t + 1.0;
+        std::fprintf(stderr, "%s\n",
+                     hardware::StatusLine(robot.diagnostics(), m).c_str());  // once a second
+      }
+      return true;
+    };
+    try {
+      const experiments::LoopResult loop =
+          experiments::RunClosedLoop(robot, controller, options, on_tick);
+      const bool interrupted = hardware::StopOnSignals::signalled();
+      result["outcome"] = interrupted ? "interrupted" : LoopEndName(loop.end);
+      result["ticks"] = loop.ticks;
+      result["rejected_ticks"] = loop.rejected_ticks;
+      // A dry run holds torque off and only checks: reaching the time limit is its success.
+      const bool ok = loop.end == experiments::LoopEnd::kFinished ||
+                      (loop.end == experiments::LoopEnd::kTimeout && !interrupted);
+      code = ok ? 0 : 1;
+    } catch (const std::exception& e) {
+      robot.Stop();
+      result["outcome"] = "failed";
+      result["message"] = e.what();
+      std::fprintf(stderr, "weaver robot: %s\n", e.what());
+      code = 1;
+    }
+  }
+  result["robot"] = nlohmann::json::parse(hardware::DiagnosticsJson(robot.diagnostics()));
+  result["faults"] = FaultsJson(controller.faults());
+  result["distance_estimate_m"] = (controller.data().pose.p_WB - start.p_WB).head<2>().norm();
+  experiments::WriteAtomically(out / "robot.json", result.dump(2) + "\n");
+  std::fprintf(stderr, "weaver robot: %s; results in %s/robot.json\n",
+               result["outcome"].get<std::string>().c_str(), o.out_dir.c_str());
+  return code;
+}
+
+}  // namespace weaver::apps
