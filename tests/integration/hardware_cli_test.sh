@@ -123,8 +123,13 @@ case "$case_name" in
     grep -q '"dry_run": true' "$tmp/dry/robot.json" || fail "dry run not recorded"
     # Walking: stands up, walks on leg-inertial odometry, sits down and turns torque off.
     expect_exit 0 "$weaver" robot "${devs[@]}" --scenario "$data/flat_1m.yaml" \
-      --mode non-adaptive --max-time 4 --out "$tmp/walk"
-    grep -q '"watchdog": "none"' "$tmp/walk/robot.json" || fail "watchdog: $(cat "$tmp/walk/robot.json")"
+      --mode non-adaptive --max-time 7 --out "$tmp/walk"
+    # The orderly stop at the end is the only stop: no stale data, IMU loss or servo error.
+    grep -q '"watchdog": "stop_requested"' "$tmp/walk/robot.json" ||
+      fail "watchdog: $(cat "$tmp/walk/robot.json")"
+    # 3 s torque ramp, 1 s standing, then the gait: the legs' odometry has moved.
+    moved=$(sed -n 's/.*"distance_estimate_m": \([0-9.e-]*\).*/\1/p' "$tmp/walk/robot.json")
+    awk -v d="$moved" 'BEGIN { exit !(d > 0.05) }' || fail "walked only ${moved} m"
     grep -q '"torque_off_confirmed": true' "$tmp/walk/robot.json" || fail "torque not off"
     grep -q '"odometry": "leg-inertial"' "$tmp/walk/robot.json" || fail "odometry not recorded"
     # SIGINT mid-walk: sit down, torque off, exit 1, outcome interrupted.
