@@ -35,7 +35,7 @@ case "$case_name" in
   bad_config_unknown_key)
     bad_config 's/^  omega0: /  omega_0: /'
     expect_exit 2 "$weaver" config --config "$tmp/bad.yaml"
-    expect_err "$tmp/bad.yaml: impedance.omega_0: unknown key (value '0.89')"
+    expect_err "$tmp/bad.yaml: impedance.omega_0: unknown key (value '5.592')"
     expect_err "impedance.omega0: missing key"
     ;;
   bad_config_missing_key)

@@ -30,7 +30,8 @@ void ExpectSameHeightfield(const std::string& scenario_name) {
   const Terrain terrain = BuildTerrain(LoadScenario(scenario_name));
   const auto dir = std::filesystem::temp_directory_path() /
                    ("weaver_mjcf_export_" + std::to_string(::getpid()) + "_" + terrain.name);
-  const std::vector<double> stand(37, 0.25);
+  // Free joint (7) + 30 hinges, then 7 per loose stone.
+  const std::vector<double> stand(37 + 7 * terrain.stones.size(), 0.25);
   WriteMjcfExport(ExportMjcf(robot, config, terrain, camera, stand), dir.string(), "weaver.xml");
 
   std::string error;
@@ -60,8 +61,8 @@ void ExpectSameHeightfield(const std::string& scenario_name) {
   EXPECT_EQ(from_file->nq, in_memory->nq);
   EXPECT_EQ(from_file->nu, in_memory->nu);
   ASSERT_EQ(from_file->nkey, 1);
-  ASSERT_EQ(from_file->nq, 37);
-  EXPECT_EQ(from_file->key_qpos[36], 0.25);
+  ASSERT_EQ(from_file->nq, static_cast<int>(stand.size()));
+  EXPECT_EQ(from_file->key_qpos[from_file->nq - 1], 0.25);
   mj_deleteModel(from_file);
   mj_deleteModel(in_memory);
   std::filesystem::remove_all(dir);
