@@ -26,10 +26,11 @@ async function waitForServer(deadline) {
 test('the live page grows with the run and reports its end', async () => {
   const browser = await launch();
   const out = mkdtempSync(join(tmpdir(), 'weaver-live-'));
-  // The server lingers after the run: the page (software WebGL) can take longer to start than
-  // the short run takes to finish, and it must still be served to report the end.
+  // The server lingers after the run (the test stops it at the end): on a loaded 2-core machine
+  // the page (software WebGL) can take longer to start than the short run takes to finish, and
+  // it must still be served to become ready and report the end.
   const run = spawn(bin, ['run', '--scenario', scenario, '--mode', 'non-adaptive', '--max-time', '15',
-                          '--out', out, '--no-progress', '--view', String(port), '--view-linger', '60'],
+                          '--out', out, '--no-progress', '--view', String(port), '--view-linger', '300'],
                     { stdio: ['ignore', 'ignore', 'inherit'] });
   try {
     await waitForServer(Date.now() + 60000);
