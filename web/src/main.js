@@ -174,8 +174,14 @@ async function main() {
     if (embedded && embedded.textContent.trim().length > 2) {
       start(parseRecording(embedded.textContent), false);
     } else {
-      const r = await fetch('/recording.json');
-      start(parseRecording(await r.json()), true);
+      // Live: a page opened before the run's first frame waits for one (an empty recording has
+      // no time axis to start from).
+      let rec = parseRecording(await (await fetch('/recording.json')).json());
+      while (rec.frames.count === 0) {
+        await new Promise((resolve) => setTimeout(resolve, 200));
+        rec = parseRecording(await (await fetch('/recording.json')).json());
+      }
+      start(rec, true);
     }
   } catch (e) {
     $('title').textContent = `cannot show this recording: ${e.message}`;
