@@ -153,16 +153,20 @@ void ReadSurface(MapReader& r, bool required, const char* fallback, SegmentSpec*
   }
 }
 
+/// The optional mapping `key` of `parent`: an undefined node when absent, and a problem naming
+/// the expected `fields` (also an undefined node) when it is not a mapping.
+YAML::Node OptionalMapping(MapReader& parent, const char* key, const char* fields) {
+  const YAML::Node node = parent.Get(key, false);
+  if (!node.IsDefined() || node.IsMap()) return node;
+  parent.problems()->push_back(parent.Key(key) + ": expected a mapping {" + fields + "}, got " +
+                               Show(node));
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
 void ReadGrass(MapReader& parent, SegmentSpec* s) {
-  const YAML::Node node = parent.Get("grass", false);
+  const YAML::Node node =
+      OptionalMapping(parent, "grass", "height, density, drag, stem_rigidity, slip_angle_deg");
   if (!node.IsDefined()) return;
-  if (!node.IsMap()) {
-    parent.problems()->push_back(parent.Key("grass") +
-                                 ": expected a mapping {height, density, "
-                                 "drag, stem_rigidity, slip_angle_deg}, got " +
-                                 Show(node));
-    return;
-  }
   MapReader r(node, parent.Key("grass"), parent.problems());
   GrassSpec g;
   r.Number("height", 0.01, 1.5, "m", &g.height);
@@ -175,15 +179,9 @@ void ReadGrass(MapReader& parent, SegmentSpec* s) {
 }
 
 void ReadStones(MapReader& parent, SegmentSpec* s) {
-  const YAML::Node node = parent.Get("stones", false);
+  const YAML::Node node =
+      OptionalMapping(parent, "stones", "density, size_min, size_max, rock_density");
   if (!node.IsDefined()) return;
-  if (!node.IsMap()) {
-    parent.problems()->push_back(parent.Key("stones") +
-                                 ": expected a mapping {density, size_min, size_max, "
-                                 "rock_density}, got " +
-                                 Show(node));
-    return;
-  }
   MapReader r(node, parent.Key("stones"), parent.problems());
   StonesSpec st;
   r.Number("density", 0.1, 200.0, "1/m^2", &st.density);
