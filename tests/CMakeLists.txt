@@ -24,7 +24,8 @@ endif()
 if(TARGET weaver)
   foreach(case scan_finds_emulated_servos_on_both_protocols read_write_set_id_reboot
                faults_are_reported bad_input_names_option_and_value
-               hardware_config_roundtrip_and_errors robot_on_the_emulator)
+               hardware_config_roundtrip_and_errors robot_on_the_emulator
+               robot_walks_the_simulator_behind_the_emulator)
     add_test(NAME cli.hardware.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardware_cli_test.sh ${case}
                      $<TARGET_FILE:weaver>)

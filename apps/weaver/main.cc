@@ -6,6 +6,7 @@
 #include <string>
 
 #include "robot_command.h"
+#include "simulated_plant.h"
 #include "weaver/common/config.h"
 #include "weaver/experiments/commands.h"
 #include "weaver/experiments/view_command.h"  // viewer, mjcf, scenarios, --version (issue 15)
@@ -151,11 +152,12 @@ int main(int argc, char** argv) {
   robot_cmd->add_option("--config", robot.config_path, "YAML configuration file");
   robot_cmd->add_option("--hardware", robot.hardware_config, "hardware (wiring) YAML file");
   robot_cmd->add_option("--set", robot.overrides, "override one config value, key.path=value");
-  robot_cmd->add_option("--out", robot.out_dir, "output directory (robot.json, config.yaml)");
+  robot_cmd->add_option("--out", robot.out_dir,
+                        "output directory (summary.json, timeseries.csv, robot.json, config.yaml)");
   robot_cmd->add_option("--max-time", robot.max_time_s, "stop after this robot time [s]");
   robot_cmd->add_flag("--dry-run", robot.dry_run, "check every device; torque stays off");
 
-  const auto hardware = weaver::hardware::RegisterCommands(app);
+  const auto hardware = weaver::hardware::RegisterCommands(app, weaver::apps::MakeSimulatedPlant);
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,8 @@
 #include "weaver/adaptation/adaptation.h"
 #include "weaver/common/config.h"
 #include "weaver/experiments/closed_loop.h"
+#include "weaver/experiments/estimated_run_log.h"
+#include "weaver/experiments/run_summary.h"
 #include "weaver/experiments/text_file.h"
 #include "weaver/experiments/weaver_config.h"
 #include "weaver/hardware/dynamixel_robot.h"
@@ -15,6 +17,7 @@
 #include "weaver/hardware/robot_session.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/sim/scenario.h"
+#include "weaver/sim/terrain.h"
 #include "weaver/stack/controller.h"
 
 namespace weaver::apps {
@@ -33,6 +36,27 @@ const char* LoopEndName(experiments::LoopEnd end) {
       return "interrupted";
   }
   return "unknown";
+}
+
+// The summary's outcome and message of a loop that ended.
+void SetOutcome(const experiments::LoopResult& loop, bool interrupted,
+                const hardware::RobotDiagnostics& d, experiments::RunSummary* summary) {
+  using experiments::RunOutcome;
+  if (interrupted) {
+    summary->outcome = RunOutcome::kInterrupted;
+    summary->message = "SIGINT or SIGTERM: sat down, torque off";
+  } else if (loop.end == experiments::LoopEnd::kFinished) {
+    summary->outcome = RunOutcome::kFinished;
+    summary->message = "reached the last waypoint";
+  } else if (loop.end == experiments::LoopEnd::kStopped) {
+    summary->outcome = RunOutcome::kStopped;
+    summary->message = std::string("watchdog: ") + hardware::WatchdogReasonName(d.watchdog) +
+                       (d.watchdog_detail.empty() ? "" : " (" + d.watchdog_detail + ")") +
+                       "; sat down, torque off";
+  } else {
+    summary->outcome = RunOutcome::kTimeout;
+    summary->message = "time limit reached";
+  }
 }
 
 nlohmann::json FaultsJson(const stack::ControllerFaults& f) {
@@ -75,11 +99,24 @@ int RobotCommand(const RobotOptions& o) {
   devices.right_camera = o.right_camera;
   hardware::DynamixelRobot robot(devices, hw, config.stack.robot, o.dry_run);
   const model::RobotModel model(config.stack.robot, config.camera);
+  // timeseries.csv and summary.json as `weaver run` writes them, from the robot's own view.
+  std::vector<experiments::SegmentSpan> spans;
+  for (const sim::SegmentInfo& seg : sim::BuildTerrain(scenario).segments) {
+    spans.push_back({seg.name, seg.x_begin, seg.x_end});
+  }
+  experiments::EstimatedRunLog log(spans, config.runner.log_rate, model.total_mass());
+  experiments::RunSummary summary;
+  summary.scenario = scenario.name;
+  summary.mode = o.mode;
+  summary.message = "did not start";
   stack::Controller controller(config.stack, model);
   controller.SetPath(scenario.waypoints);
+  // The robot stands where a simulated run starts (sim.physics.start_xy, start_yaw): put it
+  // there on the course.
   estimation::PoseEstimate start;
-  start.p_WB = Vec3(scenario.waypoints.front().x(), scenario.waypoints.front().y(),
+  start.p_WB = Vec3(config.sim.physics.start_xy[0], config.sim.physics.start_xy[1],
                     config.stack.robot.stance.height);
+  start.yaw = config.sim.physics.start_yaw;
   start.valid = true;
   controller.SetInitialPose(start);
 
@@ -95,6 +132,7 @@ int RobotCommand(const RobotOptions& o) {
     options.max_time_s = o.max_time_s > 0.0 ? o.max_time_s : 1e9;
     double next_status = 0.0;
     auto on_tick = [&](const stack::Measurements& m) {
+      log.Tick(m, controller);
       if (m.t >= next_status) {
         next_status = m.t + 1.0;
         std::fprintf(stderr, "%s\n",
@@ -107,6 +145,7 @@ int RobotCommand(const RobotOptions& o) {
           experiments::RunClosedLoop(robot, controller, options, on_tick);
       const bool interrupted = hardware::StopOnSignals::signalled();
       result["outcome"] = interrupted ? "interrupted" : LoopEndName(loop.end);
+      SetOutcome(loop, interrupted, robot.diagnostics(), &summary);
       result["ticks"] = loop.ticks;
       result["rejected_ticks"] = loop.rejected_ticks;
       // A dry run holds torque off and only checks: reaching the time limit is its success.
@@ -117,6 +156,8 @@ int RobotCommand(const RobotOptions& o) {
       robot.Stop();
       result["outcome"] = "failed";
       result["message"] = e.what();
+      summary.outcome = experiments::RunOutcome::kFailed;
+      summary.message = e.what();
       std::fprintf(stderr, "weaver robot: %s\n", e.what());
       code = 1;
     }
@@ -125,7 +166,11 @@ int RobotCommand(const RobotOptions& o) {
   result["faults"] = FaultsJson(controller.faults());
   result["distance_estimate_m"] = (controller.data().pose.p_WB - start.p_WB).head<2>().norm();
   experiments::WriteAtomically(out / "robot.json", result.dump(2) + "\n");
-  std::fprintf(stderr, "weaver robot: %s; results in %s/robot.json\n",
+  log.Summarise(controller, &summary);
+  summary.wall_time_s = summary.time_s;  // a robot runs in real time
+  experiments::WriteAtomically(out / "timeseries.csv", log.series().ToCsv());
+  experiments::WriteAtomically(out / "summary.json", experiments::ToJson(summary));
+  std::fprintf(stderr, "weaver robot: %s; results in %s/{summary.json,timeseries.csv,robot.json}\n",
                result["outcome"].get<std::string>().c_str(), o.out_dir.c_str());
   return code;
 }

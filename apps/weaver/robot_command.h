@@ -5,8 +5,10 @@
 /// scenario (the ground itself is the real one). Navigation runs on leg-inertial odometry, the
 /// only pose a robot without VIO has. SIGINT/SIGTERM sit the robot down and turn torque off.
 ///
-/// Writes DIR/robot.json (outcome, robot diagnostics, controller faults) and
-/// DIR/config.yaml. Exit codes: 0 the path was walked (or a dry run checked every device),
+/// Writes DIR/summary.json and DIR/timeseries.csv with the keys and columns of `weaver run`
+/// (experiments/estimated_run_log.h: the robot's own estimate in place of ground truth,
+/// labelled), DIR/robot.json (outcome, robot diagnostics, controller faults) and
+/// DIR/config.yaml. The robot starts where a simulated run does (sim.physics.start_xy). Exit codes: 0 the path was walked (or a dry run checked every device),
 /// 1 the robot stopped (watchdog, signal, start-up refusal) or a device failed, 2 bad input.
 
 #include <string>
@@ -25,7 +27,7 @@ struct RobotOptions {
   std::string config_path;              ///< weaver configuration ("" = defaults)
   std::string hardware_config;          ///< wiring and buses ("" = defaults)
   std::vector<std::string> overrides;   ///< `--set key.path=value`
-  std::string out_dir = "out/robot";    ///< robot.json, config.yaml
+  std::string out_dir = "out/robot";    ///< summary.json, timeseries.csv, robot.json, config.yaml
   double max_time_s = 0.0;              ///< stop after this robot time [s]; 0: no limit
   bool dry_run = false;                 ///< open and check everything, torque stays off
 };

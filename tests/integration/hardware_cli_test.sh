@@ -144,6 +144,65 @@ case "$case_name" in
     grep -q '"outcome": "interrupted"' "$tmp/int/robot.json" || fail "SIGINT: $(cat "$tmp/int/robot.json")"
     grep -q '"torque_off_confirmed": true' "$tmp/int/robot.json" || fail "SIGINT: torque not off"
     ;;
+  robot_walks_the_simulator_behind_the_emulator)
+    # Done-when of issue 13: `weaver robot` walks the MuJoCo robot that stands behind the
+    # emulated buses and IMU, with the outputs of `weaver run`.
+    expect_exit 2 "$weaver" emulate --servos 30 --buses 2 --scenario "$tmp/none.yaml"
+    expect_err "$tmp/none.yaml"
+    expect_exit 2 "$weaver" emulate --servos 12 --buses 2 --scenario "$data/flat_1m.yaml"
+    expect_err "--scenario: value '$data/flat_1m.yaml' needs the wiring's 30 servos on 2 buses"
+    expect_exit 2 "$weaver" emulate --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" \
+      --set sim.physics.timestep=7
+    expect_err "sim.physics.timestep"
+    start_emulator --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" --seed 4 --out "$tmp/emu"
+    grep -qF "MuJoCo simulation of the robot on 'flat_1m'" "$tmp/emu.json" || fail "no simulator"
+    imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
+    expect_exit 0 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" \
+      --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/walk"
+    grep -q '"outcome": "finished"' "$tmp/walk/summary.json" ||
+      fail "robot did not finish: $(cat "$tmp/walk/summary.json")"
+    kill -INT "$emu_pid"; wait "$emu_pid"; emu_pid=""
+    truth="$tmp/emu/emulator.json"
+    [ -s "$truth" ] || fail "the emulator wrote no ground truth"
+    # The simulated robot really walked (1 m path from x = 0.5 m), stayed upright, kept up with
+    # the wall clock, and was left with every servo's torque off.
+    num() { sed -n "s/.*\"$1\": \([0-9.e+-]*\).*/\1/p" "$2" | head -1; }
+    d=$(num distance_m "$truth"); tilt=$(num tilt_rad "$truth"); rtf=$(num real_time_factor "$truth")
+    awk -v d="$d" 'BEGIN { exit !(d > 0.6) }' || fail "the simulated robot walked ${d} m"
+    awk -v t="$tilt" 'BEGIN { exit !(t < 0.3) }' || fail "tilted ${tilt} rad"
+    awk -v r="$rtf" 'BEGIN { exit !(r > 0.5) }' || fail "real-time factor ${rtf}"
+    grep -q '"outcome": "upright"' "$truth" || fail "truth outcome: $(grep outcome "$truth")"
+    grep -q '"torque_on_servos": 0' "$truth" || fail "torque left on: $(grep torque "$truth")"
+    # Same outputs as a simulated run: the timeseries columns and the summary keys.
+    expect_exit 0 "$weaver" run --scenario "$data/flat_1m.yaml" --mode proprioceptive \
+      --max-time 0.5 --no-progress --out "$tmp/sim"
+    [ "$(head -1 "$tmp/walk/timeseries.csv")" = "$(head -1 "$tmp/sim/timeseries.csv")" ] ||
+      fail "timeseries.csv columns differ from weaver run's"
+    rows=$(wc -l < "$tmp/walk/timeseries.csv")
+    [ "$rows" -gt 100 ] || fail "only $rows timeseries rows"
+    # (less "physics": the simulator's own diagnostics, which a robot does not have)
+    keys() { grep -o '^  "[a-z_]*"' "$1" | grep -v '"physics"' | sort; }
+    [ "$(keys "$tmp/walk/summary.json")" = "$(keys "$tmp/sim/summary.json")" ] ||
+      fail "summary.json keys differ: $(diff <(keys "$tmp/walk/summary.json") <(keys "$tmp/sim/summary.json"))"
+    grep -q "robot's own navigation estimate (leg-inertial odometry)" "$tmp/walk/summary.json" ||
+      fail "the estimate is not labelled"
+    grep -q '"cot_mean": null' "$tmp/walk/summary.json" || fail "CoT without a power sensor"
+    # A servo overloads mid-walk: the watchdog sits the robot down on its belly, torque off.
+    start_emulator --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" --out "$tmp/emu2" \
+      --overload 8 --faults-after 6
+    imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
+    expect_exit 1 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" \
+      --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/fault"
+    grep -q '"outcome": "stopped"' "$tmp/fault/summary.json" ||
+      fail "overload: $(cat "$tmp/fault/summary.json")"
+    grep -qF 'servo_error (ID 8 (LM femur): overload)' "$tmp/fault/summary.json" ||
+      fail "overload not named: $(grep message "$tmp/fault/summary.json")"
+    grep -q '"torque_off_confirmed": true' "$tmp/fault/robot.json" || fail "overload: torque on"
+    kill -INT "$emu_pid"; wait "$emu_pid"; emu_pid=""
+    h=$(num body_height_m "$tmp/emu2/emulator.json"); tilt=$(num tilt_rad "$tmp/emu2/emulator.json")
+    awk -v h="$h" 'BEGIN { exit !(h < 0.05) }' || fail "not sat down: body at ${h} m"
+    awk -v t="$tilt" 'BEGIN { exit !(t < 0.3) }' || fail "sat down tilted ${tilt} rad"
+    ;;
   *)
     fail "unknown case $case_name"
     ;;

@@ -17,6 +17,10 @@ const char* OutcomeName(RunOutcome outcome) {
       return "timeout";
     case RunOutcome::kFailed:
       return "failed";
+    case RunOutcome::kStopped:
+      return "stopped";
+    case RunOutcome::kInterrupted:
+      return "interrupted";
   }
   return "failed";
 }
@@ -141,8 +145,8 @@ RunSummary RunSummaryFromJson(const std::string& text) {
     s.terrain_from_run_seed = j["terrain"].value("drawn_by", "") == "run seed";
   }
   const std::string outcome = j.value("outcome", "failed");
-  for (RunOutcome o :
-       {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout, RunOutcome::kFailed}) {
+  for (RunOutcome o : {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout,
+                       RunOutcome::kFailed, RunOutcome::kStopped, RunOutcome::kInterrupted}) {
     if (outcome == OutcomeName(o)) s.outcome = o;
   }
   s.message = j.value("message", "");

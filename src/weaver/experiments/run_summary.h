@@ -9,9 +9,10 @@
 
 namespace weaver::experiments {
 
-/// How a run ended.
-enum class RunOutcome { kFinished, kFell, kTimeout, kFailed };
-/// "finished", "fell", "timeout" or "failed".
+/// How a run ended. kStopped and kInterrupted end robot runs: the backend's watchdog sat the
+/// robot down, or SIGINT / SIGTERM did.
+enum class RunOutcome { kFinished, kFell, kTimeout, kFailed, kStopped, kInterrupted };
+/// "finished", "fell", "timeout", "failed", "stopped" or "interrupted".
 const char* OutcomeName(RunOutcome outcome);
 
 /// Mean power of each term over a segment [W] (sim/power.h PowerBreakdown, ServoBusPower).

@@ -8,10 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "weaver/dynamixel/bus.h"
 #include "weaver/dynamixel/control_table.h"
 #include "weaver/hardware/emulated_robot.h"
+#include "weaver/stack/measurements.h"
 
 namespace weaver::hardware {
 namespace {
@@ -183,7 +185,36 @@ int ServoCommand(const ServoOptions& o) {
   return kExitOk;
 }
 
-int EmulateCommand(const EmulateOptions& o) {
+namespace {
+
+// Applies the fault options of `weaver emulate` to the emulated servos.
+void InjectFaults(const EmulateOptions& o, EmulatedRobot& emu) {
+  auto apply = [&emu](const std::vector<int>& ids, const ServoFaultInjection& f) {
+    for (int id : ids) {
+      if (ServoChainEmulator* c = emu.ChainOf(static_cast<std::uint8_t>(id))) {
+        c->SetFaults(static_cast<std::uint8_t>(id), f);
+      }
+    }
+  };
+  ServoFaultInjection drop;
+  drop.drop_replies = true;
+  apply(o.drop, drop);
+  ServoFaultInjection corrupt;
+  corrupt.corrupt_checksum = true;
+  apply(o.corrupt, corrupt);
+  ServoFaultInjection overload;
+  overload.error_bits =
+      o.protocol == 1 ? std::uint8_t{dynamixel::kV1Overload} : std::uint8_t{dynamixel::kHwOverload};
+  apply(o.overload, overload);
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+int EmulateCommand(const EmulateOptions& o, const RobotPlantFactory& make_plant) {
   if (o.servos < 1 || o.servos > dynamixel::kMaxServoId) {
     std::fprintf(stderr, "weaver emulate: --servos: value '%d' is not in 1..252\n", o.servos);
     return kExitBadInput;
@@ -196,57 +227,55 @@ int EmulateCommand(const EmulateOptions& o) {
     std::fprintf(stderr, "weaver emulate: --protocol: value '%d' is not 1 or 2\n", o.protocol);
     return kExitBadInput;
   }
+  if (!(o.faults_after_s >= 0.0)) {
+    std::fprintf(stderr, "weaver emulate: --faults-after: value '%g' is not >= 0\n",
+                 o.faults_after_s);
+    return kExitBadInput;
+  }
+  const bool simulated = !o.scenario.empty();
+  if (simulated && (!make_plant || o.servos != 30 || o.buses != stack::kNumBuses)) {
+    std::fprintf(stderr,
+                 "weaver emulate: --scenario: value '%s' needs the wiring's 30 servos on 2 buses "
+                 "(--servos 30 --buses 2)\n",
+                 o.scenario.c_str());
+    return kExitBadInput;
+  }
   HardwareConfig hw = LoadHardwareConfig(o.hardware_config);
   hw.bus.protocol = o.protocol;
   const model::RobotConfig robot;
-  EmulatedRobot emu(hw, robot, o.servos, o.buses, o.imu);
-  auto apply = [&emu](const std::vector<int>& ids, auto&& set) {
-    for (int id : ids) {
-      if (ServoChainEmulator* c = emu.ChainOf(static_cast<std::uint8_t>(id))) {
-        set(*c, static_cast<std::uint8_t>(id));
-      }
-    }
-  };
-  apply(o.drop, [](ServoChainEmulator& c, std::uint8_t id) {
-    ServoFaultInjection f;
-    f.drop_replies = true;
-    c.SetFaults(id, f);
-  });
-  apply(o.corrupt, [](ServoChainEmulator& c, std::uint8_t id) {
-    ServoFaultInjection f;
-    f.corrupt_checksum = true;
-    c.SetFaults(id, f);
-  });
-  apply(o.overload, [&o](ServoChainEmulator& c, std::uint8_t id) {
-    ServoFaultInjection f;
-    f.error_bits = o.protocol == 1 ? std::uint8_t{dynamixel::kV1Overload}
-                                   : std::uint8_t{dynamixel::kHwOverload};
-    c.SetFaults(id, f);
-  });
+  // The simulator stands behind the wiring's servos and always feeds an IMU.
+  const std::shared_ptr<RobotPlant> plant = simulated ? make_plant(o) : nullptr;
+  std::unique_ptr<EmulatedRobot> emu =
+      plant ? std::make_unique<EmulatedRobot>(hw, robot, true, plant)
+            : std::make_unique<EmulatedRobot>(hw, robot, o.servos, o.buses, o.imu);
+  if (plant) plant->Start(emu->imu());
   nlohmann::json devices;
   devices["protocol"] = o.protocol;
   devices["servos"] = o.servos;
   devices["buses"] = nlohmann::json::array();
-  for (int b = 0; b < emu.num_buses(); ++b) devices["buses"].push_back(emu.chain(b).device());
-  devices["imu"] = emu.imu() ? nlohmann::json(emu.imu()->device()) : nlohmann::json(nullptr);
-  devices["model"] = "first-order position lag 50 ms, current = (k_p e + tau_ext) / k_t";
+  for (int b = 0; b < emu->num_buses(); ++b) devices["buses"].push_back(emu->chain(b).device());
+  devices["imu"] = emu->imu() ? nlohmann::json(emu->imu()->device()) : nlohmann::json(nullptr);
+  devices["model"] = plant ? plant->Describe()
+                           : "first-order position lag 50 ms, current = (k_p e + tau_ext) / k_t";
   std::printf("%s\n", devices.dump().c_str());
   std::fflush(stdout);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   const auto start = std::chrono::steady_clock::now();
+  bool injected = false;
   while (!g_signalled) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (o.seconds > 0.0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
-            o.seconds) {
-      break;
+    if (!injected && SecondsSince(start) >= o.faults_after_s) {
+      InjectFaults(o, *emu);
+      injected = true;
     }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (o.seconds > 0.0 && SecondsSince(start) > o.seconds) break;
   }
   std::uint64_t handled = 0;
-  for (int b = 0; b < emu.num_buses(); ++b) handled += emu.chain(b).packets_handled();
+  for (int b = 0; b < emu->num_buses(); ++b) handled += emu->chain(b).packets_handled();
   std::fprintf(stderr, "weaver emulate: handled %llu instruction packets\n",
                static_cast<unsigned long long>(handled));
+  if (plant) std::fprintf(stderr, "weaver emulate: simulator %s\n", plant->Finish().c_str());
   return kExitOk;
 }
 
@@ -261,7 +290,7 @@ namespace {
 
 class CommandSet : public Commands {
  public:
-  explicit CommandSet(CLI::App& app) {
+  CommandSet(CLI::App& app, RobotPlantFactory make_plant) : make_plant_(std::move(make_plant)) {
     servo_ = app.add_subcommand("servo", "talk to Dynamixel servos on one bus");
     servo_->add_option("action", servo_opts_.action, "scan | ping | read | write | set-id | reboot")
         ->required();
@@ -287,6 +316,18 @@ class CommandSet : public Commands {
     emulate_->add_option("--drop", emulate_opts_.drop, "IDs that never answer");
     emulate_->add_option("--corrupt", emulate_opts_.corrupt, "IDs that answer corrupt");
     emulate_->add_option("--overload", emulate_opts_.overload, "IDs that report overload");
+    emulate_->add_option("--faults-after", emulate_opts_.faults_after_s,
+                         "inject --drop/--corrupt/--overload this long after start-up [s]");
+    emulate_->add_option("--scenario", emulate_opts_.scenario,
+                         "put the MuJoCo simulation of the robot on this course behind the "
+                         "emulated servos and IMU");
+    emulate_->add_option("--seed", emulate_opts_.seed, "with --scenario: terrain draw and noise");
+    emulate_->add_option("--config", emulate_opts_.config_path,
+                         "with --scenario: weaver configuration of the simulator");
+    emulate_->add_option("--set", emulate_opts_.overrides,
+                         "with --scenario: override one config value, key.path=value");
+    emulate_->add_option("--out", emulate_opts_.out_dir,
+                         "with --scenario: write the ground truth to DIR/emulator.json");
 
     hw_config_ = app.add_subcommand("hardware-config", "print the resolved hardware configuration");
     hw_config_->add_option("--hardware", hw_config_path_, "hardware YAML file (strict)");
@@ -298,7 +339,7 @@ class CommandSet : public Commands {
       return true;
     }
     if (*emulate_) {
-      *exit_code = EmulateCommand(emulate_opts_);
+      *exit_code = EmulateCommand(emulate_opts_, make_plant_);
       return true;
     }
     if (*hw_config_) {
@@ -315,12 +356,13 @@ class CommandSet : public Commands {
   std::string hw_config_path_;
   ServoOptions servo_opts_;
   EmulateOptions emulate_opts_;
+  RobotPlantFactory make_plant_;
 };
 
 }  // namespace
 
-std::unique_ptr<Commands> RegisterCommands(CLI::App& app) {
-  return std::make_unique<CommandSet>(app);
+std::unique_ptr<Commands> RegisterCommands(CLI::App& app, RobotPlantFactory make_plant) {
+  return std::make_unique<CommandSet>(app, std::move(make_plant));
 }
 
 }  // namespace weaver::hardware

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "weaver/common/config.h"
+#include "weaver/kinematics/leg_kinematics.h"
 #include "weaver/model/robot_model.h"
 
 namespace weaver::hardware {
@@ -43,18 +45,30 @@ const char* WatchdogReasonName(WatchdogReason r) {
   return "unknown";
 }
 
-DynamixelRobot::DynamixelRobot(RobotDevices devices, HardwareConfig hardware, model::RobotConfig robot,
-                               bool dry_run)
+DynamixelRobot::DynamixelRobot(RobotDevices devices, HardwareConfig hardware,
+                               model::RobotConfig robot, bool dry_run)
     : devices_(std::move(devices)),
       hardware_(std::move(hardware)),
       robot_(std::move(robot)),
       dry_run_(dry_run),
       clock_origin_s_(dynamixel::SteadyNow()) {
   const model::RobotModel model(robot_);
+  model::RobotConfig sitting = robot_;
+  sitting.stance.height = hardware_.safety.sit_height;
+  const model::RobotModel sit_model(sitting);
   for (LegId leg : kAllLegs) {
+    const kinematics::IkResult sit = kinematics::SolveLegIk(
+        sit_model.leg_geometry(), sit_model.p_LF_stance(leg), kinematics::FootOrientation{});
+    if (sit.status != kinematics::IkStatus::kReached ||
+        !kinematics::WithinLimits(model.leg_geometry(), sit.q)) {
+      throw ConfigError("hardware config", {"safety.sit_height: value '" +
+                                            std::to_string(hardware_.safety.sit_height) +
+                                            "' puts the nominal footholds out of the legs' reach"});
+    }
     for (int j = 0; j < kJointsPerLeg; ++j) {
-      limits_[static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)))] =
-          model.leg_geometry().limits[static_cast<std::size_t>(j)];
+      const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
+      limits_[i] = model.leg_geometry().limits[static_cast<std::size_t>(j)];
+      sit_pose_[i] = sit.q[j];
     }
   }
 }
@@ -212,12 +226,7 @@ void DynamixelRobot::SitDownAndTorqueOff() {
     return;
   }
   last_goal_ = PresentPose();
-  std::array<double, kNumJoints> sit{};
-  for (std::size_t i = 0; i < sit.size(); ++i) {
-    sit[i] =
-        std::clamp(hardware_.safety.sit_pose[i % kJointsPerLeg], limits_[i].min, limits_[i].max);
-  }
-  RampTo(sit, hardware_.safety.sit_time);
+  RampTo(sit_pose_, hardware_.safety.sit_time);
   bool off = true;
   for (auto& bus : buses_) {
     if (bus && !bus->SetTorque(false)) off = false;
@@ -291,7 +300,8 @@ stack::RobotStatus DynamixelRobot::Read(stack::Measurements* m) {
     buses_[static_cast<std::size_t>(b)]->Snapshot(b, &m->joints);
   }
   imu_->Latest(&m->imu);
-  // No battery sensor driver yet: power stays "never sampled" (count 0).
+  // No battery sensor driver: power stays "never sampled" (count 0); summary.json says so. (The
+  // servos' own voltage x current is no substitute: the supply draws about PWM duty x current.)
   m->external_pose.available = false;
   if (stopped_) return stack::RobotStatus::kStopped;
   bool stale = false;
@@ -314,14 +324,17 @@ stack::RobotStatus DynamixelRobot::Write(const stack::JointCommands& commands) {
   // Limits below the controller: whatever it asks, no goal leaves the joint range.
   std::array<double, kNumJoints> q{};
   for (std::size_t i = 0; i < q.size(); ++i) {
-    // Per-servo torque off is not applied mid-run: such a servo holds its last goal.
+    // A servo switched off keeps its last goal (it is limp; the goal matters once re-enabled).
     const double want = commands.torque_enable[i] ? commands.q_goal[i] : last_goal_[i];
     q[i] = std::clamp(want, limits_[i].min, limits_[i].max);
     if (q[i] != want) ++diag_.limit_clamps;
   }
   last_goal_ = q;
   if (!dry_run_) {
-    for (auto& bus : buses_) bus->SetGoals(q);
+    for (auto& bus : buses_) {
+      bus->SetGoals(q);
+      bus->SetTorqueEnable(commands.torque_enable);
+    }
   }
   return stack::RobotStatus::kOk;
 }

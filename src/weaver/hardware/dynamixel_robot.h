@@ -58,8 +58,10 @@ struct RobotDiagnostics {
 /// The hardware robot.
 class DynamixelRobot : public stack::RobotInterface {
  public:
-  /// Opens nothing yet: Start() opens the devices. `dry_run`: read and check only.
-  DynamixelRobot(RobotDevices devices, HardwareConfig hardware, model::RobotConfig robot, bool dry_run);
+  /// Opens nothing yet: Start() opens the devices. `dry_run`: read and check only. Throws
+  /// ConfigError when the sitting pose (safety.sit_height) is out of the legs' reach.
+  DynamixelRobot(RobotDevices devices, HardwareConfig hardware, model::RobotConfig robot,
+                 bool dry_run);
   ~DynamixelRobot() override;
 
   void Start(const stack::JointCommands& q_stand) override;
@@ -95,6 +97,7 @@ class DynamixelRobot : public stack::RobotInterface {
   std::unique_ptr<Imu3dmGx3> imu_;
   std::unique_ptr<StereoCamera> cameras_;
   std::array<model::JointLimit, kNumJoints> limits_{};
+  std::array<double, kNumJoints> sit_pose_{};  // IK of the footholds at safety.sit_height
 
   bool started_ = false;
   bool stopped_ = false;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "weaver/common/config.h"
 #include "weaver/hardware/emulated_robot.h"
 
 namespace weaver::hardware {
@@ -46,6 +47,21 @@ int TorqueOn(EmulatedRobot& emu) {
 }
 
 class RobotTest : public ::testing::TestWithParam<int> {};
+
+// The sitting pose is the IK of the footholds with the body lowered to safety.sit_height; a
+// height the legs cannot reach is refused before anything is opened.
+TEST(RobotConfigTest, AnUnreachableSittingHeightIsRefused) {
+  HardwareConfig hw = FastConfig(2);
+  RobotDevices none;
+  EXPECT_NO_THROW(DynamixelRobot(none, hw, model::RobotConfig{}, false));
+  hw.safety.sit_height = 0.45;
+  try {
+    DynamixelRobot robot(none, hw, model::RobotConfig{}, false);
+    FAIL() << "sit_height 0.45 m accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("safety.sit_height"), std::string::npos) << e.what();
+  }
+}
 
 TEST_P(RobotTest, StartsRampsRunsAndShutsDownWithEveryServoTorqueOff) {
   const HardwareConfig hw = FastConfig(GetParam());

@@ -39,26 +39,32 @@ bool IsMx106(const HardwareConfig& hw, std::uint8_t id) {
 
 }  // namespace
 
-std::vector<EmulatedServo> EmulatedBusServos(const HardwareConfig& hw, const model::RobotConfig& robot,
-                                             int bus, std::uint8_t default_firmware) {
+std::vector<EmulatedServo> EmulatedBusServos(const HardwareConfig& hw,
+                                             const model::RobotConfig& robot, int bus,
+                                             std::uint8_t default_firmware) {
   std::vector<EmulatedServo> servos;
   for (LegId leg : kAllLegs) {
     if (stack::BusOf(leg) != bus) continue;
     for (int j = 0; j < kJointsPerLeg; ++j) {
       const auto id = static_cast<std::uint8_t>(hw.wiring[leg].ids[static_cast<std::size_t>(j)]);
-      servos.push_back(MakeServo(hw, robot, id,
-                                 model::ServoTypeOf(static_cast<JointId>(j)) == model::ServoType::kMx106,
-                                 default_firmware));
+      servos.push_back(MakeServo(
+          hw, robot, id, model::ServoTypeOf(static_cast<JointId>(j)) == model::ServoType::kMx106,
+          default_firmware));
     }
   }
   return servos;
 }
 
-EmulatedRobot::EmulatedRobot(const HardwareConfig& hw, const model::RobotConfig& robot, bool with_imu) {
+EmulatedRobot::EmulatedRobot(const HardwareConfig& hw, const model::RobotConfig& robot,
+                             bool with_imu, std::shared_ptr<ServoPlant> plant) {
   for (int b = 0; b < stack::kNumBuses; ++b) {
     ServoChainEmulator::Options o;
     o.protocol = ProtocolOf(hw);
     o.servos = EmulatedBusServos(hw, robot, b);
+    o.plant = plant;
+    if (plant) {
+      for (EmulatedServo& s : o.servos) s.q0 = plant->InitialPosition(s.id);
+    }
     std::vector<std::uint8_t> ids;
     for (const auto& s : o.servos) ids.push_back(s.id);
     ids_.push_back(ids);
@@ -67,8 +73,8 @@ EmulatedRobot::EmulatedRobot(const HardwareConfig& hw, const model::RobotConfig&
   if (with_imu) imu_ = std::make_unique<ImuEmulator>(100.0);
 }
 
-EmulatedRobot::EmulatedRobot(const HardwareConfig& hw, const model::RobotConfig& robot, int num_servos,
-                             int num_buses, bool with_imu) {
+EmulatedRobot::EmulatedRobot(const HardwareConfig& hw, const model::RobotConfig& robot,
+                             int num_servos, int num_buses, bool with_imu) {
   num_buses = std::max(num_buses, 1);
   const int per_bus = (num_servos + num_buses - 1) / num_buses;
   for (int b = 0; b < num_buses; ++b) {

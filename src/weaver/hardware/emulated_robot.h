@@ -24,8 +24,11 @@ std::vector<EmulatedServo> EmulatedBusServos(const HardwareConfig& hardware,
 /// Two chains (or `num_servos` servos spread over `num_buses` chains) and an IMU.
 class EmulatedRobot {
  public:
-  /// The wiring's 30 servos on two buses (`with_imu`: and the IMU).
-  EmulatedRobot(const HardwareConfig& hardware, const model::RobotConfig& robot, bool with_imu);
+  /// The wiring's 30 servos on two buses (`with_imu`: and the IMU). With a `plant`, the servos
+  /// drive it (a simulator behind the emulator) and start at its InitialPosition; without one,
+  /// each servo runs the first-order model.
+  EmulatedRobot(const HardwareConfig& hardware, const model::RobotConfig& robot, bool with_imu,
+                std::shared_ptr<ServoPlant> plant = nullptr);
   /// `num_servos` servos with IDs 1..num_servos spread in order over `num_buses` buses, all of
   /// the models the wiring gives those IDs (MX-64 for IDs outside the wiring).
   EmulatedRobot(const HardwareConfig& hardware, const model::RobotConfig& robot, int num_servos,

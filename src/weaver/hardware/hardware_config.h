@@ -9,7 +9,6 @@
 #include "weaver/common/config.h"
 #include "weaver/model/leg_id.h"
 
-
 namespace weaver::hardware {
 
 /// Servo IDs of one leg's joints. Weaver's IDs are not published; the shipped wiring numbers
@@ -73,10 +72,11 @@ struct SafetyConfig {
   double stale_timeout = 0.1;       ///< joint data older than this trips the watchdog [s]
   double imu_timeout = 0.1;         ///< IMU data older than this trips the watchdog [s]
   bool stop_on_servo_error = true;  ///< overload / overheating / input voltage trip it
-  /// Sitting pose per joint of every leg (coxa .. tarsus) [rad]: femur raised and tibia
-  /// folded so that the body comes down on its belly (chosen; check on the robot).
-  std::array<double, kJointsPerLeg> sit_pose = {0.0, 0.0, -0.6, 2.2, 0.0};
-
+  /// Body origin above the foot tips when sitting [m]: half the body's thickness (robot
+  /// body_size 0.04 m), so the belly rests on flat ground. The sitting pose is the IK of the
+  /// nominal footholds at this height: the feet stay where they stand and the body comes
+  /// straight down (checked in simulation behind the emulator: the torso ends on the ground).
+  double sit_height = 0.02;
   template <class V>
   void VisitFields(V& v) {
     v.Field("ramp_time", ramp_time, {"s", {0.1, 30.0}, "torque-on ramp to the standing pose"});
@@ -87,8 +87,8 @@ struct SafetyConfig {
             {"s", {0.01, 2.0}, "IMU data older than this trips the watchdog"});
     v.Field("stop_on_servo_error", stop_on_servo_error,
             {"-", {}, "servo overload/overheating/voltage errors trip the watchdog"});
-    v.Field("sit_pose", sit_pose,
-            {"rad", {-3.15, 3.15}, "sitting pose per joint (coxa..tarsus) of every leg"});
+    v.Field("sit_height", sit_height,
+            {"m", {0.0, 0.5}, "body origin above the foot tips when sitting (belly down)"});
   }
 };
 

@@ -64,6 +64,8 @@ ServoBus::ServoBus(std::unique_ptr<dynamixel::ByteStream> stream, Protocol proto
   for (const BusServo& s : servos_) bulk_.push_back({s.id, read_address_, read_length_});
   goal_raw_.assign(n, dynamixel::kCenterCount);
   readings_.assign(n, {});
+  torque_off_wanted_.assign(n, 0);
+  torque_off_done_.assign(n, 0);
   // Wire time of one cycle: the sync write, the read request and every reply.
   const bool v2 = protocol == Protocol::kV2;
   const std::size_t write_bytes = (v2 ? 14 : 8) + n * (1 + static_cast<std::size_t>(goal_size));
@@ -145,8 +147,19 @@ bool ServoBus::SetTorque(bool on) {
     r.flags = static_cast<std::uint8_t>(on ? (r.flags & ~stack::kServoTorqueOff)
                                            : (r.flags | stack::kServoTorqueOff));
   }
+  if (on) {
+    std::fill(torque_off_wanted_.begin(), torque_off_wanted_.end(), 0);
+    std::fill(torque_off_done_.begin(), torque_off_done_.end(), 0);
+  }
   stats_copy_ = bus_.stats();
   return all;
+}
+
+void ServoBus::SetTorqueEnable(const std::array<bool, kNumJoints>& enable) {
+  std::lock_guard lock(mutex_);
+  for (std::size_t i = 0; i < servos_.size(); ++i) {
+    if (!enable[static_cast<std::size_t>(servos_[i].joint_index)]) torque_off_wanted_[i] = 1;
+  }
 }
 
 void ServoBus::SetGoals(const std::array<double, kNumJoints>& q_goal) {
@@ -254,6 +267,24 @@ void ServoBus::Cycle(double now) {
     }
   }
   if (write_goals_) bus_.SyncWrite(goal->address, goal->size, ids_, goal_bytes_);
+  // Servos the controller switched off: one confirmed Torque Enable 0 write each.
+  {
+    const dynamixel::RegisterInfo* te = FindRegister(m, Reg::kTorqueEnable);
+    const std::array<std::uint8_t, 1> off = {0};
+    for (std::size_t i = 0; i < servos_.size(); ++i) {
+      bool wanted = false;
+      {
+        std::lock_guard lock(mutex_);
+        wanted = torque_off_wanted_[i] != 0;
+      }
+      if (!wanted || torque_off_done_[i] || !write_goals_) continue;
+      if (bus_.Write(servos_[i].id, te->address, off).result == BusResult::kOk) {
+        torque_off_done_[i] = 1;
+        std::lock_guard lock(mutex_);
+        readings_[i].flags = static_cast<std::uint8_t>(readings_[i].flags | stack::kServoTorqueOff);
+      }
+    }
+  }
   if (bus_.protocol() == Protocol::kV2) {
     bus_.SyncRead(read_address_, read_length_, ids_, read_bytes_, replies_);
   } else {

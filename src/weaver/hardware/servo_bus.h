@@ -90,6 +90,12 @@ class ServoBus {
   /// Goals for the next cycle (JointIndex order; entries of other buses are ignored). Never
   /// allocates.
   void SetGoals(const std::array<double, kNumJoints>& q_goal);
+  /// Torque enable per servo while the cycle runs (JointIndex order; entries of other buses are
+  /// ignored). A servo switched off gets a Torque Enable 0 write in the next cycle, retried each
+  /// cycle until it replies, then carries stack::kServoTorqueOff. Switching torque back on
+  /// mid-run is not done (it needs a ramp from the present pose): only SetTorque does that.
+  /// Never allocates.
+  void SetTorqueEnable(const std::array<bool, kNumJoints>& enable);
   /// Sets the goals and sends them at once (setup ramps, before Start or after StopThread).
   void SendGoalsNow(const std::array<double, kNumJoints>& q_goal);
   /// Copies this bus's servos into `sample` (their joint entries), the bus stamp and count.
@@ -123,8 +129,10 @@ class ServoBus {
   std::uint16_t read_length_ = 0;
 
   mutable std::mutex mutex_;
-  std::vector<std::uint32_t> goal_raw_;  // guarded by mutex_
-  std::vector<ServoReading> readings_;   // guarded by mutex_
+  std::vector<std::uint32_t> goal_raw_;          // guarded by mutex_
+  std::vector<ServoReading> readings_;           // guarded by mutex_
+  std::vector<std::uint8_t> torque_off_wanted_;  // guarded by mutex_
+  std::vector<std::uint8_t> torque_off_done_;    // cycle thread only
   double bus_stamp_ = stack::kNeverSampled;
   std::uint64_t bus_count_ = 0;
   BusTiming timing_;

@@ -136,6 +136,37 @@ TEST_P(ServoBusTest, ServoErrorBitsBecomeFlags) {
   EXPECT_FALSE(sample.flags[i] & stack::kServoOverload);
 }
 
+// The controller switches one servo's torque off mid-run: the next cycle writes Torque Enable 0
+// to it alone and flags it, the others keep their torque.
+TEST_P(ServoBusTest, ATorqueOffCommandReachesThatServoOnly) {
+  HardwareConfig hw;
+  hw.bus.protocol = GetParam();
+  model::RobotConfig robot;
+  EmulatedRobot emu(hw, robot, false);
+  auto port = dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud);
+  ServoBus bus(std::move(port), hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
+               LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+  ASSERT_TRUE(bus.SetTorque(true));
+  ASSERT_EQ(emu.chain(0).num_torque_enabled(), 15);
+  std::array<bool, kNumJoints> enable{};
+  enable.fill(true);
+  const auto i = static_cast<std::size_t>(JointIndex(LegId::kLeftMiddle, JointId::kFemur));
+  enable[i] = false;
+  bus.SetTorqueEnable(enable);
+  bus.CycleOnce();
+  EXPECT_FALSE(emu.chain(0).torque_enabled(8));  // LM femur
+  EXPECT_EQ(emu.chain(0).num_torque_enabled(), 14);
+  bus.CycleOnce();  // written once, flagged from then on
+  stack::JointSample sample;
+  bus.Snapshot(0, &sample);
+  EXPECT_TRUE(sample.flags[i] & stack::kServoTorqueOff);
+  EXPECT_FALSE(sample.flags[i - 1] & stack::kServoTorqueOff);
+  // Torque on again for the whole bus (a restart) clears the request.
+  ASSERT_TRUE(bus.SetTorque(true));
+  bus.CycleOnce();
+  EXPECT_EQ(emu.chain(0).num_torque_enabled(), 15);
+}
+
 TEST_P(ServoBusTest, CheckServosNamesEveryMismatch) {
   HardwareConfig hw;
   hw.bus.protocol = GetParam();

@@ -102,17 +102,18 @@ const ServoChainEmulator::Servo* ServoChainEmulator::Find(std::uint8_t id) const
 
 void ServoChainEmulator::SetFaults(std::uint8_t id, const ServoFaultInjection& faults) {
   std::lock_guard lock(mutex_);
-  if (Servo* s = Find(id)) {
-    s->faults = faults;
-    if (options_.protocol == Protocol::kV2) s->Set(Reg::kHardwareErrorStatus, faults.error_bits);
-    // Overload, overheating and input voltage are in the default shutdown mask.
-    const std::uint8_t shutdown =
-        options_.protocol == Protocol::kV1
-            ? (dynamixel::kV1Overload | dynamixel::kV1Overheating)
-            : (dynamixel::kHwOverload | dynamixel::kHwOverheating | dynamixel::kHwInputVoltage |
-               dynamixel::kHwElectricalShock);
-    if (faults.error_bits & shutdown) s->Set(Reg::kTorqueEnable, 0);
-  }
+  if (Servo* s = Find(id)) ApplyFaults(*s, faults);
+}
+
+void ServoChainEmulator::ApplyFaults(Servo& s, const ServoFaultInjection& faults) {
+  s.faults = faults;
+  if (options_.protocol == Protocol::kV2) s.Set(Reg::kHardwareErrorStatus, faults.error_bits);
+  // Overload, overheating and input voltage are in the default shutdown mask.
+  const std::uint8_t shutdown = options_.protocol == Protocol::kV1
+                                    ? (dynamixel::kV1Overload | dynamixel::kV1Overheating)
+                                    : (dynamixel::kHwOverload | dynamixel::kHwOverheating |
+                                       dynamixel::kHwInputVoltage | dynamixel::kHwElectricalShock);
+  if (faults.error_bits & shutdown) s.Set(Reg::kTorqueEnable, 0);
 }
 
 void ServoChainEmulator::SetExternalTorque(std::uint8_t id, double tau) {
@@ -155,6 +156,13 @@ void ServoChainEmulator::Step(Servo& s, double now) {
     s.q = st.q;
     velocity = st.velocity;
     current = st.current;
+    if (st.overload && s.faults.error_bits == 0) {
+      ServoFaultInjection tripped = s.faults;
+      tripped.error_bits = options_.protocol == Protocol::kV1
+                               ? std::uint8_t{dynamixel::kV1Overload}
+                               : std::uint8_t{dynamixel::kHwOverload};
+      ApplyFaults(s, tripped);
+    }
   } else if (s.torque_on()) {
     const double q_before = s.q;
     s.q += (s.q_goal - s.q) * (1.0 - std::exp(-dt / options_.time_constant_s));

@@ -39,6 +39,9 @@ struct ServoPlantState {
   double q = 0.0;         ///< position [rad] in the servo's own frame (0 at count 2048)
   double velocity = 0.0;  ///< [rad/s]
   double current = 0.0;   ///< motor current [A]
+  /// The plant's servo raised an Overload error (it dropped its torque): the emulator reports
+  /// it in the error bits / Hardware Error Status and clears Torque Enable, as the firmware does.
+  bool overload = false;
 };
 
 /// What the emulated servos drive: by default the built-in first-order model (see the file
@@ -50,6 +53,8 @@ class ServoPlant {
   /// The servo `id` has goal `q_goal` [rad] and torque `torque_on` at steady-clock time
   /// `t` [s]; returns the servo's state at `t`.
   virtual ServoPlantState Sample(std::uint8_t id, double q_goal, bool torque_on, double t) = 0;
+  /// Position of servo `id` [rad, servo frame] before anything moved it (its first goal too).
+  virtual double InitialPosition(std::uint8_t /*id*/) const { return 0.0; }
 };
 
 /// Faults to inject into one servo's replies.
@@ -113,6 +118,8 @@ class ServoChainEmulator {
   Servo* Find(std::uint8_t id);
   const Servo* Find(std::uint8_t id) const;
   void Step(Servo& s, double now);
+  // Sets a servo's injected faults; the shutdown errors clear Torque Enable. Lock held.
+  void ApplyFaults(Servo& s, const ServoFaultInjection& faults);
   // Sends a status packet; `error_override` >= 0 replaces the error byte.
   void Reply(Servo& s, std::span<const std::uint8_t> params, int error_override = -1);
   void ReplyRead(Servo& s, std::uint16_t address, std::uint16_t length);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -185,6 +186,49 @@ TEST_P(EmulatorTest, APlantBehindTheEmulatorDrivesTheReadings) {
   ASSERT_EQ(bus.Read(1, cur->address, std::span(raw).first(2)).result, BusResult::kOk);
   EXPECT_NEAR(dynamixel::RawToValue(*cur, dynamixel::GetLe16(raw.data())), 1.5, 0.005);
   EXPECT_TRUE(plant->last_torque);
+}
+
+// A plant whose servo trips its overload (the simulator's thermal model) makes the emulated
+// servo report the Overload error and drop its torque, once per trip: a reboot clears it.
+TEST_P(EmulatorTest, AnOverloadInThePlantIsReportedAndDropsTheTorque) {
+  struct TrippingPlant : ServoPlant {
+    std::atomic<bool> trip{false};
+    ServoPlantState Sample(std::uint8_t, double q_goal, bool, double) override {
+      ServoPlantState st;
+      st.q = q_goal;
+      st.overload = trip.exchange(false);
+      return st;
+    }
+    double InitialPosition(std::uint8_t) const override { return 0.25; }
+  };
+  const Protocol p = GetParam();
+  ServoChainEmulator::Options o = TwoServos(p);
+  auto plant = std::make_shared<TrippingPlant>();
+  o.plant = plant;
+  o.servos[0].q0 = plant->InitialPosition(1);
+  ServoChainEmulator emu(o);
+  auto port = dynamixel::OpenSerialPort(emu.device(), 1000000);
+  dynamixel::Bus bus(port.get(), p, PtyOptions());
+  const dynamixel::ModelInfo& m = *dynamixel::FindModel("MX-64", p);
+  const auto torque = dynamixel::FindRegister(m, dynamixel::Reg::kTorqueEnable)->address;
+  const std::array<std::uint8_t, 1> on = {1};
+  ASSERT_EQ(bus.Write(1, torque, on).result, BusResult::kOk);
+  EXPECT_NEAR(emu.goal(1), 0.25, 2 * M_PI / 4096);  // the first goal is the plant's pose
+  const auto* pos = dynamixel::FindRegister(m, dynamixel::Reg::kPresentPosition);
+  std::array<std::uint8_t, 4> raw{};
+  ASSERT_EQ(bus.Read(1, pos->address, std::span(raw).first(pos->size)).result, BusResult::kOk);
+  EXPECT_EQ(bus.Ping(1).error, 0);
+  plant->trip = true;
+  ASSERT_EQ(bus.Read(1, pos->address, std::span(raw).first(pos->size)).result, BusResult::kOk);
+  EXPECT_FALSE(emu.torque_enabled(1));
+  const dynamixel::Reply r = bus.Ping(1);
+  ASSERT_EQ(r.result, BusResult::kOk);
+  EXPECT_TRUE(p == Protocol::kV1 ? dynamixel::DecodeStatusError(p, r.error).overload
+                                 : dynamixel::DecodeStatusError(p, r.error).alert);
+  ASSERT_EQ(bus.Reboot(1).result, BusResult::kOk);
+  ASSERT_EQ(bus.Write(1, torque, on).result, BusResult::kOk);
+  EXPECT_EQ(bus.Ping(1).error, 0);
+  EXPECT_TRUE(emu.torque_enabled(1));
 }
 
 INSTANTIATE_TEST_SUITE_P(BothProtocols, EmulatorTest,

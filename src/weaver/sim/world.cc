@@ -150,6 +150,10 @@ void World::EnableServoTorque(int i) {
   if (i >= 0 && i < kNumJoints) EnableTorque(servo_state_[static_cast<std::size_t>(i)]);
 }
 
+void World::DisableServoTorque(int i) {
+  if (i >= 0 && i < kNumJoints) servo_state_[static_cast<std::size_t>(i)].torque_enabled = false;
+}
+
 void World::UpdateServoBus() {
   // Slack for comparing times built from whole physics steps [s].
   constexpr double kSlack = 1e-9;

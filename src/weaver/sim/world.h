@@ -106,6 +106,8 @@ class World {
   const std::array<ServoParams, kNumJoints>& servo_params() const { return servo_; }
   /// Writes Torque Enable on servo i (JointIndex): clears its Overload error.
   void EnableServoTorque(int i);
+  /// Writes Torque Disable on servo i (JointIndex): it delivers no torque until enabled.
+  void DisableServoTorque(int i);
   /// Power at the battery during the last physics step.
   const PowerBreakdown& power() const { return power_; }
   /// Total mass from the loaded model [kg].
