@@ -87,9 +87,15 @@ int main(int argc, char** argv) {
                                           "aggregate the finished runs of a campaign directory");
   auto* exp_resume = exp_cmd->add_option("--resume", exp.resume_dir,
                                          "run only the failed and missing entries of a campaign");
-  exp_cmd->add_option("--modes", exp.modes, "all, or a comma-separated list of modes");
+  exp_cmd->add_option(
+      "--modes", exp.modes,
+      "all, or a comma-separated list of modes (default: all; none with --variant)");
+  exp_cmd->add_option("--variant", exp.variants,
+                      "NAME:key=value[,key=value...]: a set with these config overrides; key "
+                      "'mode' picks its adaptation mode (repeatable)");
   exp_cmd->add_option("--runs", exp.runs, "runs per mode");
-  exp_cmd->add_option("--baseline", exp.baseline, "mode the reductions are computed against");
+  exp_cmd->add_option("--baseline", exp.baseline,
+                      "set (mode or variant) the reductions are computed against");
   exp_cmd->add_option("--jobs", exp.jobs, "runs in parallel (local backend)");
   exp_cmd->add_option("--seed", exp.seed,
                       "first seed; run i uses seed + i (its terrain draw and sensor noise)");

@@ -31,13 +31,30 @@ Vec2 PlaneSlopes(const TerrainInclination& terrain) {
 
 namespace {
 
-// One aligner per leg at the nominal stance foot, p_LF = X_BL^-1 p_BF_stance.
+// One aligner per leg at the nominal stance foot, p_LF = X_BL^-1 p_BF_stance, whose result
+// must also reach the corners of the stance workspace: the foot +- align_reach_x along x_B
+// (the stroke) and +- align_reach_z along z_B (impedance and attitude), in L.
+std::array<Vec3, 4> WorkspaceCorners(const Pose3& X_LB, const Vec3& p_BF,
+                                     const InclinationConfig& config) {
+  std::array<Vec3, 4> corners;
+  std::size_t n = 0;
+  for (double sx : {-1.0, 1.0}) {
+    for (double sz : {-1.0, 1.0}) {
+      corners[n++] =
+          X_LB * (p_BF + Vec3(sx * config.align_reach_x, 0.0, sz * config.align_reach_z));
+    }
+  }
+  return corners;
+}
+
 std::array<kinematics::ForceEllipsoidAligner, kNumLegs> MakeAligners(
-    const model::RobotModel& model) {
+    const model::RobotModel& model, const InclinationConfig& config) {
   auto make = [&](int i) {
     const LegId leg = kAllLegs[static_cast<std::size_t>(i)];
-    return kinematics::ForceEllipsoidAligner(model.leg_geometry(),
-                                             model.X_BL(leg).inverse() * model.p_BF_stance(leg));
+    const Pose3 X_LB = model.X_BL(leg).inverse();
+    const Vec3 p_BF = model.p_BF_stance(leg);
+    return kinematics::ForceEllipsoidAligner(model.leg_geometry(), X_LB * p_BF,
+                                             WorkspaceCorners(X_LB, p_BF, config));
   };
   return {make(0), make(1), make(2), make(3), make(4), make(5)};
 }
@@ -53,7 +70,7 @@ Vec3 GravityInBody(double roll, double pitch) {
 
 InclinationController::InclinationController(const InclinationConfig& config,
                                              const model::RobotModel& model)
-    : config_(config), geometry_(model.leg_geometry()), aligners_(MakeAligners(model)) {
+    : config_(config), geometry_(model.leg_geometry()), aligners_(MakeAligners(model, config)) {
   for (LegId leg : kAllLegs) X_BL_[leg] = model.X_BL(leg);
   SetTerrain({}, model.config().stance.height);
   while (!Step(1 << 20)) {
@@ -75,6 +92,11 @@ void InclinationController::SetTerrain(const TerrainInclination& terrain_in, dou
 }
 
 bool InclinationController::Step(int max_evaluations) {
+  if (config_.foot_orientation == FootOrientationMode::kVertical) {
+    for (LegId leg : kAllLegs) output_.foot_orientation[leg] = kinematics::FootOrientation{};
+    next_leg_ = kNumLegs;
+    return true;
+  }
   int budget = std::max(1, max_evaluations);
   while (next_leg_ < kNumLegs && budget > 0) {
     kinematics::ForceEllipsoidAligner& aligner = aligners_[static_cast<std::size_t>(next_leg_)];
@@ -124,8 +146,13 @@ void InclinationController::Update(const InclinationInput& input, InclinationOut
   const Vec3 gravity_B = GravityInBody(input.body_roll, input.body_pitch);
   for (LegId leg : kAllLegs) {
     const Vec3 gravity_L = X_BL_[leg].linear().transpose() * gravity_B;
-    const Vec3 p_LF = X_BL_[leg].inverse() * input.p_BF[leg];
-    out->foot_orientation[leg] = kinematics::AlignForceEllipsoid(geometry_, p_LF, gravity_L);
+    const Pose3 X_LB = X_BL_[leg].inverse();
+    out->foot_orientation[leg] =
+        config_.foot_orientation == FootOrientationMode::kVertical
+            ? kinematics::FootOrientation{}
+            : kinematics::ForceEllipsoidAligner(geometry_, X_LB * input.p_BF[leg],
+                                                WorkspaceCorners(X_LB, input.p_BF[leg], config_))
+                  .Solve(gravity_L);
   }
 }
 

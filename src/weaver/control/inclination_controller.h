@@ -14,6 +14,14 @@
 
 namespace weaver::control {
 
+/// How the feet are oriented (inclination.foot_orientation).
+enum class FootOrientationMode {
+  kAligned = 0,   ///< the paper: (delta_d, beta_d) align the force ellipsoid with gravity
+  kVertical = 1,  ///< tarsus held vertical in the leg frame, what a position-only leg does
+};
+/// Names of FootOrientationMode in config files (index = enumerator).
+inline constexpr std::array<const char*, 2> kFootOrientationModeNames = {"aligned", "vertical"};
+
 /// Parameters of the inclination controller (YAML section "inclination").
 struct InclinationConfig {
   double k_p1 = 0.35;              ///< body pitch / terrain pitch [-] (Appendix A)
@@ -28,6 +36,16 @@ struct InclinationConfig {
   /// time; a plane change reaches all six feet after about 6 x 140 / this ticks (chosen: 40,
   /// ~12 us per tick, ~0.2 s at 100 Hz).
   int align_evaluations_per_tick = 40;
+  /// Foot orientation of every leg: the paper's gravity-aligned force ellipsoid (sec 3.2, 4.2.3)
+  /// or the vertical tarsus, for comparing what the fifth joint buys (issue 12).
+  FootOrientationMode foot_orientation = FootOrientationMode::kAligned;
+  /// The aligned orientation must stay reachable (IK exact) with the foot this far from its
+  /// nominal stance position along x_B both ways [m] (issue 12). Chosen: 0.08, half the
+  /// largest stroke the stride generator commands (gait.max_stride_length 0.16 m).
+  double align_reach_x = 0.08;
+  /// ... and this far along z_B both ways [m]. Chosen: 0.03, half the impedance deflection
+  /// bound (impedance.max_deflection 0.06 m), which is rarely used in full.
+  double align_reach_z = 0.03;
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -44,6 +62,12 @@ struct InclinationConfig {
             {"m", {0.0, 0.3}, "bound on each horizontal CoM shift component"});
     v.Field("align_evaluations_per_tick", align_evaluations_per_tick,
             {"-", {1, 100000}, "foot alignment search work per control tick (bounds the tick)"});
+    v.Field("align_reach_x", align_reach_x,
+            {"m", {0.0, 0.2}, "aligned orientation reachable this far along x_B from stance"});
+    v.Field("align_reach_z", align_reach_z,
+            {"m", {0.0, 0.1}, "aligned orientation reachable this far along z_B from stance"});
+    v.Enum("foot_orientation", foot_orientation, kFootOrientationModeNames,
+           "aligned (force ellipsoid along gravity, the paper) or vertical (tarsus vertical)");
   }
 };
 
@@ -109,7 +133,8 @@ class InclinationController {
   /// ground (setup; ~1 ms).
   InclinationController(const InclinationConfig& config, const model::RobotModel& model);
 
-  /// The whole law for one input, blocking (~0.6 ms): the reference for tests and tools.
+  /// The whole law for one input, blocking (~3 ms: the stance workspace is searched at the
+  /// given feet): the reference for tests and tools.
   void Update(const InclinationInput& input, InclinationOutput* out) const;
 
   /// A new terrain estimate: references, CoM shift and R_pattern now; foot alignments started.

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "weaver/common/angles.h"
 #include "weaver/control/stability_margin.h"
@@ -24,6 +27,46 @@ class InclinationControllerTest : public ::testing::Test {
     return in;
   }
 };
+
+// |strongest force axis . gravity| of a leg at foot position p_LF with orientation o.
+double Alignment(const model::LegGeometry& g, const Vec3& p_LF,
+                 const kinematics::FootOrientation& o, const Vec3& gravity_L) {
+  const kinematics::IkResult ik = kinematics::SolveLegIk(g, p_LF, o);
+  const kinematics::Manipulability m =
+      kinematics::ComputeManipulability(kinematics::FootJacobian(g, ik.q));
+  return std::abs(m.strongest_force_axis().dot(gravity_L.normalized()));
+}
+
+// Issue 12: the level-ground orientation stays reachable over the stance workspace (the foot
+// +- align_reach_x along x_B, +- align_reach_z along z_B) and keeps most of the alignment of
+// the unconstrained optimum at the nominal foot.
+TEST_F(InclinationControllerTest, AlignedFeetReachTheWholeStanceWorkspace) {
+  const InclinationController ctrl(config_, model_);
+  const model::LegGeometry& g = model_.leg_geometry();
+  for (LegId leg : kAllLegs) {
+    const Pose3 X_LB = model_.X_BL(leg).inverse();
+    const Vec3 p_BF = model_.p_BF_stance(leg);
+    const Vec3 gravity_L = X_LB.linear() * Vec3(0.0, 0.0, -1.0);
+    const kinematics::FootOrientation o = ctrl.output().foot_orientation[leg];
+    for (double sx : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+      for (double sz : {-1.0, 0.0, 1.0}) {
+        const Vec3 p =
+            X_LB * (p_BF + Vec3(sx * config_.align_reach_x, 0.0, sz * config_.align_reach_z));
+        EXPECT_EQ(kinematics::SolveLegIk(g, p, o).status, kinematics::IkStatus::kReached)
+            << kLegNames[Idx(leg)] << " at " << sx << ", " << sz;
+      }
+    }
+    const Vec3 p_LF = X_LB * p_BF;
+    const double best =
+        Alignment(g, p_LF, kinematics::AlignForceEllipsoid(g, p_LF, gravity_L), gravity_L);
+    const double kept = Alignment(g, p_LF, o, gravity_L);
+    const double vertical = Alignment(g, p_LF, kinematics::FootOrientation{}, gravity_L);
+    std::printf("%s: alignment unconstrained %.4f, over the workspace %.4f, vertical %.4f\n",
+                kLegNames[Idx(leg)], best, kept, vertical);
+    EXPECT_GT(kept, vertical) << kLegNames[Idx(leg)];
+    EXPECT_GE(kept, 0.9 * best) << kLegNames[Idx(leg)];
+  }
+}
 
 TEST(TerrainInclinationTest, ConventionAndRoundTrip) {
   for (double a : {-0.4, 0.0, 0.3}) {
@@ -47,12 +90,17 @@ TEST_F(InclinationControllerTest, LevelTerrainGivesLevelBodyAndNoShift) {
   EXPECT_EQ(out.body_pitch_ref, 0.0);
   EXPECT_EQ(out.com_shift_G.norm(), 0.0);
   EXPECT_FALSE(out.limited);
-  // Same foot position and gravity in every leg frame: the same orientation for every leg.
-  for (LegId leg : kAllLegs) {
-    EXPECT_TRUE(std::isfinite(out.foot_orientation[leg].delta));
-    EXPECT_NEAR(out.foot_orientation[leg].delta, out.foot_orientation[LegId::kLeftFront].delta,
+  // Same foot position and gravity in every leg frame, and a stance workspace (along x_B) that
+  // is mirrored between the left and right legs: mirrored legs get the same orientation.
+  const std::array<std::pair<LegId, LegId>, 3> mirrored = {
+      {{LegId::kLeftFront, LegId::kRightFront},
+       {LegId::kLeftMiddle, LegId::kRightMiddle},
+       {LegId::kLeftRear, LegId::kRightRear}}};
+  for (const auto& [a, b] : mirrored) {
+    EXPECT_TRUE(std::isfinite(out.foot_orientation[a].delta));
+    EXPECT_NEAR(out.foot_orientation[a].delta, out.foot_orientation[b].delta, 1e-9);
+    EXPECT_NEAR(std::abs(out.foot_orientation[a].beta), std::abs(out.foot_orientation[b].beta),
                 1e-9);
-    EXPECT_NEAR(out.foot_orientation[leg].beta, out.foot_orientation[LegId::kLeftFront].beta, 1e-9);
   }
 }
 
@@ -129,8 +177,18 @@ TEST_F(InclinationControllerTest, FootOrientationAlignsWithGravityInLegFrames) {
                        Eigen::AngleAxisd(0.1, Vec3::UnitY()) * Vec3(0.0, 0.0, -1.0));
   for (LegId leg : kAllLegs) {
     const Vec3 g_L = model_.X_BL(leg).linear().transpose() * down_B;
+    // The best alignment among the orientations that reach the stance workspace's corners.
+    const Pose3 X_LB = model_.X_BL(leg).inverse();
+    std::vector<Vec3> corners;
+    for (double sx : {-1.0, 1.0}) {
+      for (double sz : {-1.0, 1.0}) {
+        corners.push_back(X_LB * (model_.p_BF_stance(leg) + Vec3(sx * config_.align_reach_x, 0.0,
+                                                                 sz * config_.align_reach_z)));
+      }
+    }
     const kinematics::FootOrientation expected =
-        kinematics::AlignForceEllipsoid(model_.leg_geometry(), model_.p_LF_stance(leg), g_L);
+        kinematics::ForceEllipsoidAligner(model_.leg_geometry(), model_.p_LF_stance(leg), corners)
+            .Solve(g_L);
     EXPECT_NEAR(tilted.foot_orientation[leg].delta, expected.delta, 1e-12);
     EXPECT_NEAR(tilted.foot_orientation[leg].beta, expected.beta, 1e-12);
   }

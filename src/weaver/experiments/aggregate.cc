@@ -66,7 +66,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
                   const std::string& name) {
   double distance = 0.0, toe = 0.0, stumbles = 0.0;
   int trips = 0;
-  std::vector<double> slip, limit, lost, power[9];
+  std::vector<double> slip, limit, torque, lost, power[9];
   for (const auto& r : runs) {
     if (r.mode != mode || !r.summary || r.summary->physics.empty()) continue;
     const SegmentPhysics* p = name == "total" ? &r.summary->physics_total : nullptr;
@@ -80,6 +80,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
     trips += p->overload_trips;
     slip.push_back(p->slip_speed);
     limit.push_back(p->torque_limit_share);
+    torque.push_back(p->joint_torque_rms);
     lost.push_back(p->speed_lost);
     const PowerTerms& w = p->power_w;
     const double terms[9] = {w.computers,  w.peripherals, w.electronics, w.copper, w.gear,
@@ -98,6 +99,8 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
           {"overload_trips", trips},
           {"slip_speed", Num(ComputeMeanStd(slip).mean)},
           {"torque_limit_share", Num(ComputeMeanStd(limit).mean)},
+          {"joint_torque_rms", Num(ComputeMeanStd(torque).mean)},
+          {"joint_torque_rms_std", Num(ComputeMeanStd(torque).std)},
           {"speed_lost", Num(ComputeMeanStd(lost).mean)},
           {"power_w", w}};
 }

@@ -165,25 +165,118 @@ void CheckCampaignOptions(const ExperimentOptions& o) {
   }
 }
 
-/// The campaign of `weaver experiment --scenario S --modes ... --runs N`.
+/// One `--variant NAME:key=value[,key=value...]`.
+struct Variant {
+  std::string name;
+  std::string mode;                    ///< from the key `mode`, or empty
+  std::vector<std::string> overrides;  ///< config overrides "key.path=value"
+};
+
+/// Parses a --variant. A comma starts a new pair only when what follows it holds '=' before the
+/// next comma, so list values such as `sim.physics.start_xy=[0.5,0]` stay whole.
+Variant ParseVariant(const std::string& text) {
+  const auto bad = [&text](const std::string& why) {
+    return ConfigError("command line", {"--variant: value '" + text + "' " + why});
+  };
+  Variant v;
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) throw bad("is not NAME:key=value[,key=value...]");
+  v.name = text.substr(0, colon);
+  if (v.name.empty() ||
+      v.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
+                               "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos) {
+    throw bad("has a name that is not made of letters, digits, '_', '-' and '.'");
+  }
+  if (adaptation::ParseMode(v.name)) throw bad("has the name of an adaptation mode");
+  std::vector<std::string> pairs;
+  std::stringstream ss(text.substr(colon + 1));
+  std::string piece;
+  while (std::getline(ss, piece, ',')) {
+    if (piece.find('=') == std::string::npos && !pairs.empty()) {
+      pairs.back() += "," + piece;
+    } else {
+      pairs.push_back(piece);
+    }
+  }
+  if (pairs.empty()) throw bad("sets nothing");
+  for (const std::string& pair : pairs) {
+    const std::size_t eq = pair.find('=');
+    if (eq == std::string::npos || eq == 0) throw bad("has '" + pair + "', not key=value");
+    if (pair.substr(0, eq) == "mode") {
+      v.mode = pair.substr(eq + 1);
+      if (!adaptation::ParseMode(v.mode)) {
+        throw bad("has mode '" + v.mode +
+                  "', not one of {non-adaptive, exteroceptive, proprioceptive, combined}");
+      }
+    } else {
+      v.overrides.push_back(pair);
+    }
+  }
+  return v;
+}
+
+/// The campaign of `weaver experiment --scenario S --modes ... [--variant ...] --runs N`.
 Campaign ExperimentCampaign(const ExperimentOptions& o) {
-  const std::vector<std::string> modes = ParseModes(o.modes);
+  std::vector<Variant> variants;
+  for (const std::string& text : o.variants) {
+    variants.push_back(ParseVariant(text));
+    for (std::size_t k = 0; k + 1 < variants.size(); ++k) {
+      if (variants[k].name == variants.back().name) {
+        throw ConfigError("command line",
+                          {"--variant: name '" + variants.back().name + "' is used twice"});
+      }
+    }
+  }
+  const std::vector<std::string> modes = o.modes.empty() && !variants.empty()
+                                             ? std::vector<std::string>{}
+                                             : ParseModes(o.modes.empty() ? "all" : o.modes);
   if (o.runs < 1)
     throw ConfigError("command line",
                       {"--runs: value " + std::to_string(o.runs) + " must be >= 1"});
   const sim::Scenario scenario = sim::LoadScenario(o.scenario);  // validates early
   std::string baseline = o.baseline;
+  if (baseline.empty() && modes.empty()) baseline = variants.front().name;
   if (baseline.empty()) baseline = scenario.name == "grass" ? "exteroceptive" : "non-adaptive";
-  if (!adaptation::ParseMode(baseline)) {
-    throw ConfigError("command line", {"--baseline: value '" + baseline + "' is not a mode"});
+  const bool baseline_is_variant =
+      std::any_of(variants.begin(), variants.end(),
+                  [&baseline](const Variant& v) { return v.name == baseline; });
+  if (!baseline_is_variant && !adaptation::ParseMode(baseline)) {
+    throw ConfigError("command line",
+                      {"--baseline: value '" + baseline + "' is not a mode or a --variant name"});
   }
   LoadWeaverConfig(o.config_path, o.overrides);  // validate before anything runs
   Campaign c = MakeExperimentCampaign(o.scenario, scenario.name, modes, o.runs, o.seed, baseline,
                                       o.config_path, o.max_time_s);
-  for (auto& e : c.entries) {
-    e.overrides = o.overrides;
-    e.fixed_terrain = o.fixed_terrain;
+  for (auto& e : c.entries) e.overrides = o.overrides;
+  // Each variant: a set of its own with the same seeds, the global overrides then its own.
+  const std::string default_mode = modes.empty() ? "non-adaptive" : modes.front();
+  for (const Variant& v : variants) {
+    std::vector<std::string> overrides = o.overrides;
+    overrides.insert(overrides.end(), v.overrides.begin(), v.overrides.end());
+    try {
+      LoadWeaverConfig(o.config_path, overrides);
+    } catch (const ConfigError& e) {
+      std::vector<std::string> problems;
+      for (const std::string& p : e.problems())
+        problems.push_back("--variant " + v.name + ": " + p);
+      throw ConfigError(e.source(), problems);
+    }
+    const std::string mode = v.mode.empty() ? default_mode : v.mode;
+    Campaign one = MakeExperimentCampaign(o.scenario, scenario.name, {mode}, o.runs, o.seed,
+                                          baseline, o.config_path, o.max_time_s);
+    for (CampaignEntry& e : one.entries) {
+      e.set = v.name;
+      e.id = v.name + "-seed" + std::to_string(e.seed);
+      e.overrides = overrides;
+      c.entries.push_back(std::move(e));
+    }
+    c.sets.push_back(v.name);
   }
+  if (std::find(c.sets.begin(), c.sets.end(), baseline) == c.sets.end()) {
+    throw ConfigError("command line",
+                      {"--baseline: value '" + baseline + "' is not among the sets"});
+  }
+  for (auto& e : c.entries) e.fixed_terrain = o.fixed_terrain;
   return c;
 }
 

@@ -36,13 +36,18 @@ int RunCommand(const RunOptions& options);
 /// `weaver experiment` options.
 struct ExperimentOptions {
   std::string scenario = "testbed";  ///< built-in course name or YAML path
-  std::string modes = "all";         ///< "all" or a comma-separated list
-  int runs = 3;                      ///< runs (seeds) per set
-  std::string baseline;              ///< empty: non-adaptive (testbed) / exteroceptive (grass)
-  int jobs = 1;                      ///< parallel runs (local backend)
-  int seed = 1;                      ///< first seed; run i uses seed + i
-  bool fixed_terrain = false;        ///< every run on the scenario's own terrain draw
-  std::string config_path;           ///< YAML configuration ("" = defaults)
+  /// "all" or a comma-separated list; empty: all modes, or none when variants are given
+  std::string modes;
+  /// `--variant NAME:key=value[,key=value...]`: a set of runs with these config overrides (on
+  /// top of --set); the key `mode` picks its adaptation mode (default: the first of --modes,
+  /// or non-adaptive)
+  std::vector<std::string> variants;
+  int runs = 3;                ///< runs (seeds) per set
+  std::string baseline;        ///< empty: non-adaptive (testbed) / exteroceptive (grass)
+  int jobs = 1;                ///< parallel runs (local backend)
+  int seed = 1;                ///< first seed; run i uses seed + i
+  bool fixed_terrain = false;  ///< every run on the scenario's own terrain draw
+  std::string config_path;     ///< YAML configuration ("" = defaults)
   std::string out_dir = "out/experiment";  ///< manifest.json, experiment.json, report.html, runs/
   double max_time_s = 0.0;                 ///< per-run time limit; 0 from the course length [s]
   std::vector<std::string> overrides;      ///< `--set key.path=value` for every run

@@ -64,6 +64,7 @@ void EstimatedRunLog::Summarise(const stack::Controller& controller, RunSummary*
   summary->odometry_source = OdometrySourceName(controller.config().controller.odometry);
   summary->odometry_drift_pct = 0.0;  // no ground truth to compare with
   summary->faults = FaultList(controller.faults());
+  summary->alignment = AlignmentOf(controller);
   summary->approximations.push_back(
       "pose, distance and speed: the robot's own navigation estimate (" + summary->odometry_source +
       " odometry); a robot has no ground truth, so drift is not known");

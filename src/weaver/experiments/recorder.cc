@@ -6,6 +6,18 @@ namespace {
 
 double Flag(bool b) { return b ? 1.0 : 0.0; }
 
+// Mean over the stance legs of the share of the foot alignment reached (1 aligned, 0 vertical).
+double StanceAlignment(const stack::ControllerData& c) {
+  double sum = 0.0;
+  int n = 0;
+  for (LegId leg : kAllLegs) {
+    if (!c.stance[leg]) continue;
+    sum += c.alignment[leg];
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
 // The columns of timeseries.csv, in order (names are part of the CLI/JSON contract).
 const std::array<Column, kNumColumns> kColumns = {{
     {"t", [](const TickView& v) { return v.t; }, &MetricSample::t},
@@ -48,6 +60,7 @@ const std::array<Column, kNumColumns> kColumns = {{
     {"nesm", [](const TickView& v) { return v.c->nesm; }, nullptr},
     {"nesm_step_min", [](const TickView& v) { return v.c->nesm_step_min; }, nullptr},
     {"speed_scale", [](const TickView& v) { return v.c->speed_scale; }, nullptr},
+    {"alignment", [](const TickView& v) { return StanceAlignment(*v.c); }, nullptr},
     {"toe_strikes", [](const TickView& v) { return static_cast<double>(v.toe_strikes); }, nullptr},
     {"stumbles", [](const TickView& v) { return static_cast<double>(v.stumbles); }, nullptr},
     {"stance_slip_m", [](const TickView& v) { return v.stance_slip_m; }, nullptr},
@@ -77,6 +90,17 @@ std::vector<std::pair<std::string, long>> FaultList(const stack::ControllerFault
   };
   faults.VisitFields(add);
   return list;
+}
+
+AlignmentSummary AlignmentOf(const stack::Controller& controller) {
+  AlignmentSummary a;
+  const stack::StackConfig& config = controller.config();
+  a.foot_orientation = control::kFootOrientationModeNames[static_cast<std::size_t>(
+      config.inclination.foot_orientation)];
+  if (!config.controller.inclination_enabled) a.foot_orientation = "vertical (inclination off)";
+  a.stance_ticks = controller.faults().stance_aligned_ticks;
+  a.fallback_ticks = controller.faults().orientation_fallback;
+  return a;
 }
 
 Recorder::Recorder() : series_(ColumnNames()), row_(kNumColumns, 0.0) {}

@@ -10,6 +10,7 @@
 #include "weaver/common/angles.h"
 #include "weaver/common/types.h"
 #include "weaver/experiments/metrics.h"
+#include "weaver/experiments/run_summary.h"
 #include "weaver/experiments/timeseries.h"
 #include "weaver/perception/exteroceptive.h"
 #include "weaver/stack/controller.h"
@@ -47,7 +48,7 @@ struct Column {
 };
 
 /// Number of recorded columns.
-inline constexpr std::size_t kNumColumns = 46;
+inline constexpr std::size_t kNumColumns = 47;
 
 /// The column table, in timeseries.csv order.
 const std::array<Column, kNumColumns>& Columns();
@@ -57,6 +58,9 @@ std::vector<std::string> ColumnNames();
 
 /// summary.json's fault map, generated from the controller's fault field list.
 std::vector<std::pair<std::string, long>> FaultList(const stack::ControllerFaults& faults);
+
+/// summary.json's "alignment" from the controller's configuration and counters.
+AlignmentSummary AlignmentOf(const stack::Controller& controller);
 
 /// Collects rows at the log rate and metric samples while walking.
 class Recorder {

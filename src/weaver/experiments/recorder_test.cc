@@ -47,6 +47,7 @@ TEST(RecorderTest, ColumnNamesAreTheTimeseriesContract) {
                                              "nesm",
                                              "nesm_step_min",
                                              "speed_scale",
+                                             "alignment",
                                              "toe_strikes",
                                              "stumbles",
                                              "stance_slip_m",
@@ -107,10 +108,11 @@ TEST(RecorderTest, FaultMapFollowsTheFieldList) {
   f.ticks = 7;
   f.stereo_invalid = 2;
   const auto list = FaultList(f);
-  ASSERT_GE(list.size(), 13u);
+  ASSERT_GE(list.size(), 14u);
   EXPECT_EQ(list[0], (std::pair<std::string, long>{"ticks", 7}));
   EXPECT_EQ(list[2].first, "ik_out_of_reach");
-  EXPECT_EQ(list[12], (std::pair<std::string, long>{"stereo_invalid", 2}));
+  EXPECT_EQ(list[8].first, "stance_aligned_ticks");
+  EXPECT_EQ(list[13], (std::pair<std::string, long>{"stereo_invalid", 2}));
   std::set<std::string> names;
   for (const auto& [name, value] : list) EXPECT_TRUE(names.insert(name).second) << name;
 }

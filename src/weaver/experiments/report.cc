@@ -323,7 +323,8 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
     const auto& phys = j["sets"][mode]["physics"];
     html += "<h3>" + Escape(mode) +
             "</h3><table><tr><th>segment</th><th>toe strikes/m</th><th>stumbles/m</th>"
-            "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>trips</th>"
+            "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>joint torque RMS [N m]</th>"
+            "<th>trips</th>"
             "<th>speed lost [%]</th><th>PCs</th><th>periph.</th><th>servo standby</th>"
             "<th>copper</th><th>gear</th><th>mechanical</th><th>total [W]</th></tr>";
     std::vector<std::string> names;
@@ -337,6 +338,7 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
               "</td><td>" + Fmt(num(p["stumbles_per_m"]), 1) + "</td><td>" +
               Fmt(1e3 * num(p["slip_speed"]), 1) + "</td><td>" +
               Fmt(100.0 * num(p["torque_limit_share"]), 2) + "</td><td>" +
+              Fmt(num(p["joint_torque_rms"]), 3) + "</td><td>" +
               std::to_string(p["overload_trips"].get<int>()) + "</td><td>" +
               Fmt(100.0 * num(p["speed_lost"]), 1) + "</td>";
       for (const char* term :

@@ -42,6 +42,7 @@ SegmentPhysics PhysicsOf(const sim::SegmentDiagnostics& s, const sim::PowerEnerg
   p.stance_slip_m = s.stance_slip_m;
   p.slip_speed = s.slip_speed();
   p.torque_limit_share = s.torque_limit_share();
+  p.joint_torque_rms = s.torque_rms();
   p.speed_lost = s.speed_lost();
   p.distance_m = s.distance_m;
   p.power_w = {e.Mean(e.computers), e.Mean(e.peripherals), e.Mean(e.electronics),
@@ -201,6 +202,7 @@ void Summarise(const sim::SimulatedRobot& robot, const sim::Terrain& terrain,
           : 0.0;
   summary->segments = ComputeSegmentMetrics(samples, spans, world.mass());
   summary->faults = FaultList(controller.faults());
+  summary->alignment = AlignmentOf(controller);
 }
 
 // The summary's identity and labels; writes config.yaml and makes the output folders.

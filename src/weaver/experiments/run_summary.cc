@@ -43,6 +43,7 @@ json PhysicsToJson(const SegmentPhysics& p) {
           {"stance_slip_m", Num(p.stance_slip_m)},
           {"slip_speed", Num(p.slip_speed)},
           {"torque_limit_share", Num(p.torque_limit_share)},
+          {"joint_torque_rms", Num(p.joint_torque_rms)},
           {"speed_lost", Num(p.speed_lost)},
           {"distance_m", Num(p.distance_m)},
           {"power_w",
@@ -66,6 +67,7 @@ SegmentPhysics PhysicsFromJson(const json& j) {
   p.stance_slip_m = NumOr(j, "stance_slip_m");
   p.slip_speed = NumOr(j, "slip_speed");
   p.torque_limit_share = NumOr(j, "torque_limit_share");
+  p.joint_torque_rms = NumOr(j, "joint_torque_rms", 0.0);
   p.speed_lost = NumOr(j, "speed_lost");
   p.distance_m = NumOr(j, "distance_m");
   if (j.contains("power_w")) {
@@ -126,6 +128,10 @@ std::string ToJson(const RunSummary& s) {
     for (const auto& p : s.physics) phys.push_back(PhysicsToJson(p));
     j["physics"] = {{"segments", phys}, {"total", PhysicsToJson(s.physics_total)}};
   }
+  j["alignment"] = {{"foot_orientation", s.alignment.foot_orientation},
+                    {"stance_ticks", s.alignment.stance_ticks},
+                    {"fallback_ticks", s.alignment.fallback_ticks},
+                    {"fallback_pct", Num(s.alignment.fallback_pct())}};
   json faults = json::object();
   for (const auto& [name, count] : s.faults) faults[name] = count;
   j["faults"] = faults;
@@ -150,6 +156,12 @@ RunSummary RunSummaryFromJson(const std::string& text) {
     if (outcome == OutcomeName(o)) s.outcome = o;
   }
   s.message = j.value("message", "");
+  if (j.contains("alignment")) {
+    const json& a = j["alignment"];
+    s.alignment.foot_orientation = a.value("foot_orientation", "");
+    s.alignment.stance_ticks = a.value("stance_ticks", std::uint64_t{0});
+    s.alignment.fallback_ticks = a.value("fallback_ticks", std::uint64_t{0});
+  }
   s.time_s = NumOr(j, "time_s");
   s.distance_m = NumOr(j, "distance_m");
   s.cot_mean = NumOr(j, "cot_mean");

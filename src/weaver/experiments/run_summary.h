@@ -38,9 +38,24 @@ struct SegmentPhysics {
   double stance_slip_m = 0.0;       ///< foot slip in stance, summed over legs [m]
   double slip_speed = 0.0;          ///< mean slip speed of stance feet [m/s]
   double torque_limit_share = 0.0;  ///< share of servo time at the torque limit [-]
+  double joint_torque_rms = 0.0;    ///< RMS of the delivered joint torques [N m]
   double speed_lost = 0.0;          ///< 1 - distance / nominal distance of (9) [-]
   double distance_m = 0.0;          ///< true progress along x in the segment [m]
   PowerTerms power_w;               ///< mean power per term [W]
+};
+
+/// How the feet were oriented over a run and how often the aligned orientation was out of
+/// reach on a stance leg (issue 12; stack/controller.h SolveLegs).
+struct AlignmentSummary {
+  std::string foot_orientation = "aligned";  ///< inclination.foot_orientation
+  std::uint64_t stance_ticks = 0;            ///< stance legs' ticks with the aligned orientation
+  std::uint64_t fallback_ticks = 0;          ///< of those, not reached exactly (blend < 1)
+  /// fallback_ticks / stance_ticks [%]; 0 without aligned stance ticks.
+  double fallback_pct() const {
+    return stance_ticks > 0
+               ? 100.0 * static_cast<double>(fallback_ticks) / static_cast<double>(stance_ticks)
+               : 0.0;
+  }
 };
 
 /// summary.json of one run (DESIGN.md keys).
@@ -63,6 +78,7 @@ struct RunSummary {
   /// for runs that have none (summary.json "physics").
   std::vector<SegmentPhysics> physics;
   SegmentPhysics physics_total;
+  AlignmentSummary alignment;  ///< foot orientation and its fallback rate
   /// Controller fault counters, by name.
   std::vector<std::pair<std::string, long>> faults;
   /// Labels of approximations in force during the run.

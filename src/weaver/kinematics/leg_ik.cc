@@ -158,8 +158,13 @@ FootOrientation AlignForceEllipsoid(const model::LegGeometry& leg, const Vec3& p
   return ForceEllipsoidAligner(leg, p_LF).Solve(gravity_L);
 }
 
-ForceEllipsoidAligner::ForceEllipsoidAligner(const model::LegGeometry& leg, const Vec3& p_LF)
+ForceEllipsoidAligner::ForceEllipsoidAligner(const model::LegGeometry& leg, const Vec3& p_LF,
+                                             std::span<const Vec3> also_reach)
     : leg_(leg), p_LF_(p_LF) {
+  for (const Vec3& p : also_reach) {
+    if (num_also_reach_ >= kMaxAlsoReach) break;
+    also_reach_[static_cast<std::size_t>(num_also_reach_++)] = p;
+  }
   static_assert(kGridDelta == kAlignGridDelta && kGridBeta == kAlignGridBeta);
   // The grid's IK and force axes depend only on the foot position, not on gravity.
   const double beta_min = leg.limits[1].min, beta_max = leg.limits[1].max;
@@ -168,8 +173,8 @@ ForceEllipsoidAligner::ForceEllipsoidAligner(const model::LegGeometry& leg, cons
   for (int i = 0; i < kAlignGridDelta; ++i) {
     for (int j = 0; j < kAlignGridBeta; ++j) {
       const auto k = static_cast<std::size_t>(i * kAlignGridBeta + j);
-      grid_valid_[k] =
-          StrongestForceAxis(leg, p_LF, {i * step_delta, beta_min + j * step_beta}, &grid_axis_[k]);
+      const FootOrientation o{i * step_delta, beta_min + j * step_beta};
+      grid_valid_[k] = StrongestForceAxis(leg, p_LF, o, &grid_axis_[k]) && ReachesAll(o);
     }
   }
   result_.beta = std::clamp(0.0, beta_min, beta_max);
@@ -237,7 +242,7 @@ bool ForceEllipsoidAligner::Step(int max_evaluations) {
       best_k_score_ = best_score_;
     }
     if (evaluations >= max_evaluations) break;
-    const double score = AlignmentScore(leg_, p_LF_, candidates_[candidate_], g_hat_);
+    const double score = Score(candidates_[candidate_]);
     ++evaluations;
     ++evaluations_;
     if (score > best_k_score_) {
@@ -256,6 +261,21 @@ bool ForceEllipsoidAligner::Step(int max_evaluations) {
     }
   }
   return done_;
+}
+
+bool ForceEllipsoidAligner::ReachesAll(const FootOrientation& o) const {
+  for (int i = 0; i < num_also_reach_; ++i) {
+    if (SolveLegIk(leg_, also_reach_[static_cast<std::size_t>(i)], o).status !=
+        IkStatus::kReached) {
+      return false;
+    }
+  }
+  return true;
+}
+
+double ForceEllipsoidAligner::Score(const FootOrientation& o) const {
+  const double score = AlignmentScore(leg_, p_LF_, o, g_hat_);
+  return score >= 0.0 && ReachesAll(o) ? score : -1.0;
 }
 
 FootOrientation ForceEllipsoidAligner::Solve(const Vec3& gravity_L) {

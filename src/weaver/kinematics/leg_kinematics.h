@@ -8,6 +8,7 @@
 /// All functions are allocation-free and never throw.
 
 #include <array>
+#include <span>
 
 #include "weaver/common/types.h"
 #include "weaver/model/robot_model.h"
@@ -107,8 +108,15 @@ class ForceEllipsoidAligner {
   /// grid points over the coxa_t limits
   static constexpr int kGridBeta = 9;
 
-  /// Precomputes the grid at foot position p_LF in L [m] (setup, ~0.1 ms).
-  ForceEllipsoidAligner(const model::LegGeometry& leg, const Vec3& p_LF);
+  /// Most extra foot positions an aligner can be asked to reach as well.
+  static constexpr int kMaxAlsoReach = 8;
+
+  /// Precomputes the grid at foot position p_LF in L [m] (setup, ~0.1 ms). `also_reach`: up to
+  /// kMaxAlsoReach more foot positions in L (the corners of the stance workspace) that every
+  /// admissible orientation must reach exactly too, so that the result stays reachable while
+  /// the foot moves through its stroke; more are ignored.
+  ForceEllipsoidAligner(const model::LegGeometry& leg, const Vec3& p_LF,
+                        std::span<const Vec3> also_reach = {});
 
   /// Begins a search for `gravity_L` (any nonzero vector in L); scores the precomputed grid.
   void Start(const Vec3& gravity_L);
@@ -128,8 +136,15 @@ class ForceEllipsoidAligner {
   const Vec3& p_LF() const { return p_LF_; }
 
  private:
+  // Score of an orientation: |strongest axis . g_hat|, or -1 when it misses p_LF or any of the
+  // also-reach positions.
+  double Score(const FootOrientation& o) const;
+  bool ReachesAll(const FootOrientation& o) const;
+
   model::LegGeometry leg_;
   Vec3 p_LF_ = Vec3::Zero();
+  std::array<Vec3, kMaxAlsoReach> also_reach_{};
+  int num_also_reach_ = 0;
   /// Strongest force axis at each grid point (unit, in L); zero where the IK is not exact.
   std::array<Vec3, kGridDelta * kGridBeta> grid_axis_{};
   std::array<bool, kGridDelta * kGridBeta> grid_valid_{};

@@ -25,6 +25,7 @@ void Diagnostics::Add(int segment, const SegmentDiagnostics& d) {
     s.stance_time_s += d.stance_time_s;
     s.torque_limit_s += d.torque_limit_s;
     s.servo_time_s += d.servo_time_s;
+    s.torque_sq_s += d.torque_sq_s;
     s.overload_trips += d.overload_trips;
     s.time_s += d.time_s;
     s.distance_m += d.distance_m;
@@ -90,6 +91,7 @@ void Diagnostics::Update(const World& world, const DiagnosticsInput& input, doub
   const auto& outputs = world.servo_outputs();
   const auto& states = world.servo_states();
   for (std::size_t i = 0; i < kNumJoints; ++i) {
+    d.torque_sq_s += outputs[i].torque * outputs[i].torque * dt;
     if (outputs[i].limited) {
       d.torque_limit_s += dt;
       limit_s_[i] += dt;

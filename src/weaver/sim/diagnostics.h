@@ -18,6 +18,7 @@
 ///     covered), the nominal speed being that of the executed body twist.
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,7 @@ struct SegmentDiagnostics {
   double stance_time_s = 0.0;       ///< leg-seconds in stance with contact [s]
   double torque_limit_s = 0.0;      ///< servo-seconds at the torque limit [s]
   double servo_time_s = 0.0;        ///< servo-seconds observed (30 x time) [s]
+  double torque_sq_s = 0.0;         ///< integral of the squared delivered servo torque [N^2 m^2 s]
   int overload_trips = 0;           ///< Overload errors raised [-]
   double time_s = 0.0;              ///< time spent in the segment [s]
   double distance_m = 0.0;          ///< true displacement along the course (x) [m]
@@ -55,6 +57,10 @@ struct SegmentDiagnostics {
   /// Share of servo time at the torque limit [-].
   double torque_limit_share() const {
     return servo_time_s > 0.0 ? torque_limit_s / servo_time_s : 0.0;
+  }
+  /// RMS over servos and time of the delivered joint torque [N m].
+  double torque_rms() const {
+    return servo_time_s > 0.0 ? std::sqrt(torque_sq_s / servo_time_s) : 0.0;
   }
   /// 1 - distance / nominal distance [-]; 0 when the nominal distance is 0.
   double speed_lost() const {

@@ -30,7 +30,10 @@ struct SurfacePreset {
 };
 
 // Coulomb friction of a rubber-tipped foot on each surface; the paper gives none. Plastic,
-// wood, soil, concrete and rubber are textbook-order values for rubber on the named material.
+// wood, soil and rubber are textbook-order values for rubber on the named material. Concrete:
+// rubber on concrete, mu_s 1.0 and mu_k 0.8 (Serway & Jewett, Physics for Scientists and
+// Engineers, table of coefficients of friction); the kinetic value, since MuJoCo's single
+// Coulomb coefficient is what a slipping foot meets.
 // On loose granular ground the foot's grip is bounded by the shear strength of the grains
 // themselves, mu = tan(phi) with phi the drained friction angle: loose sand 27-30 deg, gravel
 // with sand 34-48 deg (B. M. Das, Principles of Geotechnical Engineering, table of typical
@@ -38,7 +41,7 @@ struct SurfacePreset {
 constexpr std::array<SurfacePreset, 7> kSurfaces = {{{"plastic", 0.6},
                                                      {"wood", 0.7},
                                                      {"soil", 0.8},
-                                                     {"concrete", 0.9},
+                                                     {"concrete", 0.8},
                                                      {"sand", 0.58},
                                                      {"gravel", 0.84},
                                                      {"rubber", 1.0}}};
@@ -227,7 +230,23 @@ SegmentSpec ReadSegment(const YAML::Node& node, const std::string& path,
         break;
       case SegmentType::kSlope:
         ReadSurface(r, false, "wood", &s);
-        r.Number("angle_deg", 0.0, 30.0, "deg", &s.angle_deg);
+        r.Number("angle_deg", 0.0, 45.0, "deg", &s.angle_deg);
+        if (r.Has("profile")) {
+          std::string profile;
+          if (r.String("profile", &profile)) {
+            bool found = false;
+            for (std::size_t k = 0; k < std::size(kSlopeProfileNames); ++k) {
+              if (profile == kSlopeProfileNames[k]) {
+                s.profile = static_cast<SlopeProfile>(k);
+                found = true;
+              }
+            }
+            if (!found) {
+              problems->push_back(r.Key("profile") + ": value '" + profile +
+                                  "' is not one of {ridge, up, down, cross}");
+            }
+          }
+        }
         break;
       case SegmentType::kBlocks:
         ReadSurface(r, false, "wood", &s);

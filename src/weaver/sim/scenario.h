@@ -19,6 +19,21 @@ enum class SegmentType { kFlat, kSlope, kBlocks, kRough };
 /// Name of a segment type as written in scenario files ("flat", "slope", "blocks", "rough").
 const char* SegmentTypeName(SegmentType type);
 
+/// Shape of a slope segment.
+enum class SlopeProfile {
+  kRidge,  ///< up to the middle, then down again (the testbed's B)
+  kUp,     ///< rises over the whole length; the following segments continue at the top
+  kDown,   ///< falls over the whole length; the following segments continue at the bottom
+  kCross,  ///< inclined across the course (walked traversing the slope): the ground rises
+           ///< towards +y, the centre line stays level; the cross inclination twists in from
+           ///< and out to level over kCrossTwistLength at either end
+};
+/// Names of SlopeProfile in scenario files (index = enumerator).
+inline constexpr const char* kSlopeProfileNames[] = {"ridge", "up", "down", "cross"};
+/// Length over which a cross slope twists from level to its angle and back [m] (at most a
+/// third of the segment).
+inline constexpr double kCrossTwistLength = 0.5;
+
 /// Grass over a segment: seen by cameras, not stood on, resists leg motion.
 struct GrassSpec {
   double height = 0.25;    ///< blade height above the ground [m], range (0, 1.5]
@@ -48,12 +63,13 @@ struct StonesSpec {
 struct SegmentSpec {
   std::string name;
   SegmentType type = SegmentType::kFlat;
-  double length = 1.0;      ///< along x [m]
-  std::string surface;      ///< friction preset (see SurfaceFriction)
-  double friction = 1.0;    ///< sliding friction of `surface` [-]
-  double angle_deg = 0.0;   ///< slope: inclination of both ramps [deg]
-  double max_height = 0.0;  ///< blocks, rough: maximum height difference [m]
-  double block_size = 0.0;  ///< blocks: edge of the square block grid [m]
+  double length = 1.0;                          ///< along x [m]
+  std::string surface;                          ///< friction preset (see SurfaceFriction)
+  double friction = 1.0;                        ///< sliding friction of `surface` [-]
+  double angle_deg = 0.0;                       ///< slope: inclination of the ramp(s) [deg]
+  SlopeProfile profile = SlopeProfile::kRidge;  ///< slope: shape
+  double max_height = 0.0;                      ///< blocks, rough: maximum height difference [m]
+  double block_size = 0.0;                      ///< blocks: edge of the square block grid [m]
   /// blocks: largest height difference between neighbouring blocks, and between a block and
   /// the floor at the segment ends [m]; defaults to max_height (no bound).
   double max_step = 0.0;
@@ -75,7 +91,7 @@ struct Scenario {
 };
 
 /// Sliding friction coefficient of a surface preset, or nullopt for an unknown name.
-/// Presets: plastic 0.6, wood 0.7, soil 0.8, concrete 0.9, sand 0.58, gravel 0.84, rubber 1.0
+/// Presets: plastic 0.6, wood 0.7, soil 0.8, concrete 0.8, sand 0.58, gravel 0.84, rubber 1.0
 /// (sand and gravel from their friction angles, see scenario.cc).
 std::optional<double> SurfaceFriction(std::string_view surface);
 

@@ -41,10 +41,49 @@ double SmoothStep(double t) {
 void FillSlope(const SegmentSpec& s, double x_begin, const IndexRange& cols, Heightfield* hf) {
   const double rise = std::tan(s.angle_deg * kPi / 180.0);
   const double x_end = x_begin + s.length;
+  const double twist = std::min(kCrossTwistLength, s.length / 3.0);
   for (int c = cols.begin; c < cols.end; ++c) {
     const double x = hf->x_min + c * hf->spacing;
-    const double z = rise * std::max(0.0, std::min(x - x_begin, x_end - x));
-    for (int r = 0; r < hf->rows; ++r) hf->heights[r * hf->cols + c] = z;
+    const double u = std::clamp(x - x_begin, 0.0, s.length);  // along the segment
+    for (int r = 0; r < hf->rows; ++r) {
+      double z = 0.0;
+      switch (s.profile) {
+        case SlopeProfile::kRidge:
+          z = rise * std::max(0.0, std::min(x - x_begin, x_end - x));
+          break;
+        case SlopeProfile::kUp:
+          z = rise * u;
+          break;
+        case SlopeProfile::kDown:
+          z = -rise * u;
+          break;
+        case SlopeProfile::kCross: {
+          // The inclination angle itself ramps in and out, so the ground stays continuous.
+          const double share = std::clamp(std::min(u, s.length - u) / twist, 0.0, 1.0);
+          z = std::tan(share * s.angle_deg * kPi / 180.0) * (hf->y_min + r * hf->spacing);
+          break;
+        }
+      }
+      hf->heights[r * hf->cols + c] = z;
+    }
+  }
+}
+
+// Height of the ground at the end of a segment relative to its start: where the next segment
+// continues [m].
+double EndHeight(const SegmentSpec& s) {
+  if (s.type != SegmentType::kSlope) return 0.0;
+  const double drop = std::tan(s.angle_deg * kPi / 180.0) * s.length;
+  if (s.profile == SlopeProfile::kUp) return drop;
+  if (s.profile == SlopeProfile::kDown) return -drop;
+  return 0.0;
+}
+
+// Raises a segment's columns (all rows, margins included) by `base` [m].
+void AddBase(const IndexRange& cols, double base, Heightfield* hf) {
+  if (base == 0.0) return;
+  for (int r = 0; r < hf->rows; ++r) {
+    for (int c = cols.begin; c < cols.end; ++c) hf->heights[r * hf->cols + c] += base;
   }
 }
 
@@ -163,9 +202,9 @@ void FillRough(const SegmentSpec& s, double x_begin, double width, const IndexRa
 /// Max height difference and RMS distance from the least-squares plane z = a + b x + c y of the
 /// samples in the given ranges.
 void MeasureRelief(const Heightfield& hf, const IndexRange& cols, const IndexRange& rows,
-                   bool from_floor, SegmentInfo* info) {
-  // Blocks stand on the floor at z = 0: their height difference is measured from it.
-  double z_min = from_floor ? 0.0 : std::numeric_limits<double>::infinity();
+                   bool from_floor, double floor, SegmentInfo* info) {
+  // Blocks stand on the floor at z = floor: their height difference is measured from it.
+  double z_min = from_floor ? floor : std::numeric_limits<double>::infinity();
   double z_max = -z_min;
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d atz = Eigen::Vector3d::Zero();
@@ -297,6 +336,7 @@ Terrain BuildTerrain(const Scenario& scenario, double spacing,
   const IndexRange course_rows =
       SamplesIn(-0.5 * scenario.width, 0.5 * scenario.width + 1e-9, hf.y_min, spacing, hf.rows);
   double x = 0.0;
+  double base = 0.0;  // ground height the segment starts from (up and down slopes move it)
   for (std::size_t i = 0; i < scenario.segments.size(); ++i) {
     const SegmentSpec& s = scenario.segments[i];
     const IndexRange cols = SamplesIn(x, x + s.length, hf.x_min, spacing, hf.cols);
@@ -316,6 +356,7 @@ Terrain BuildTerrain(const Scenario& scenario, double spacing,
         FillRough(s, x, scenario.width, cols, course_rows, rng, &hf);
         break;
     }
+    AddBase(cols, base, &hf);
     if (s.stones) {
       std::seed_seq stone_seq{t.seed, static_cast<std::uint32_t>(i), 0x570e5u};
       std::mt19937 stone_rng(stone_seq);
@@ -328,14 +369,17 @@ Terrain BuildTerrain(const Scenario& scenario, double spacing,
     info.x_end = x + s.length;
     info.friction = s.friction;
     info.has_grass = s.grass.has_value();
-    MeasureRelief(hf, cols, course_rows, s.type == SegmentType::kBlocks, &info);
+    MeasureRelief(hf, cols, course_rows, s.type == SegmentType::kBlocks, base, &info);
     t.segments.push_back(info);
     if (s.grass) {
       t.grass.push_back({info.x_begin, info.x_end, s.grass->height, s.grass->density, s.grass->drag,
                          s.grass->stem_rigidity, s.grass->slip_angle_deg * kPi / 180.0});
     }
     x += s.length;
+    base += EndHeight(s);
   }
+  // The margin past the end continues at the height the course ends at.
+  AddBase(SamplesIn(x, hf.x_min + hf.cols * spacing, hf.x_min, spacing, hf.cols), base, &hf);
   return t;
 }
 

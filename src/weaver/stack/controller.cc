@@ -44,11 +44,9 @@ Controller::Controller(const StackConfig& config, const model::RobotModel& model
   // Standing posture: nominal stance, feet oriented as the inclination controller does on
   // level ground (force ellipsoid aligned with gravity) or tarsus vertical without it.
   for (LegId leg : kAllLegs) {
-    const kinematics::FootOrientation o =
-        config_.controller.inclination_enabled
-            ? kinematics::AlignForceEllipsoid(model_.leg_geometry(), model_.p_LF_stance(leg),
-                                              -Vec3::UnitZ())
-            : kinematics::FootOrientation{};
+    const kinematics::FootOrientation o = config_.controller.inclination_enabled
+                                              ? inclination_->output().foot_orientation[leg]
+                                              : kinematics::FootOrientation{};
     data_.foot_orientation[leg] = o;
     const kinematics::IkResult ik =
         kinematics::SolveLegIk(model_.leg_geometry(), model_.p_LF_stance(leg), o);
@@ -296,20 +294,67 @@ void Controller::Comply(double dt) {
   }
 }
 
-// SolveLegs: IK per leg. Position before orientation: if the aligned foot orientation cannot
-// reach the target, point the tarsus straight down instead (the widest reach).
+// The IK at p_LF with the orientation `aligned` if it reaches the target exactly; otherwise
+// with the nearest orientation on the straight way from `aligned` to the vertical tarsus (the
+// widest reach) that does, found by bisection on the blend s in [0, 1] (1 = aligned). `*s`
+// returns the blend used. Deterministic, closed-form IK only: no allocation.
+static kinematics::IkResult SolveNearestAligned(const model::LegGeometry& geometry,
+                                                const Vec3& p_LF,
+                                                const kinematics::FootOrientation& aligned,
+                                                double* s) {
+  kinematics::IkResult ik = kinematics::SolveLegIk(geometry, p_LF, aligned);
+  *s = 1.0;
+  if (ik.status == kinematics::IkStatus::kReached) return ik;
+  const kinematics::FootOrientation vertical{};
+  auto blend = [&](double t) {
+    return kinematics::FootOrientation{vertical.delta + t * (aligned.delta - vertical.delta),
+                                       vertical.beta + t * (aligned.beta - vertical.beta)};
+  };
+  kinematics::IkResult best = kinematics::SolveLegIk(geometry, p_LF, vertical);
+  *s = 0.0;
+  if (best.status != kinematics::IkStatus::kReached) {
+    // Not even the vertical tarsus reaches: keep whichever of the two errs less.
+    if (best.status == kinematics::IkStatus::kOutOfReach &&
+        ik.status != kinematics::IkStatus::kOutOfReach) {
+      *s = 1.0;
+      return ik;
+    }
+    return best;
+  }
+  constexpr int kBisections = 7;  // blend resolution 1/128
+  double lo = 0.0;
+  double hi = 1.0;
+  for (int k = 0; k < kBisections; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    const kinematics::IkResult trial = kinematics::SolveLegIk(geometry, p_LF, blend(mid));
+    if (trial.status == kinematics::IkStatus::kReached) {
+      lo = mid;
+      best = trial;
+    } else {
+      hi = mid;
+    }
+  }
+  *s = lo;
+  return best;
+}
+
+// SolveLegs: IK per leg, position before orientation (SolveNearestAligned). Stance legs' ticks
+// that could not take the aligned orientation are counted (issue 12's fallback rate).
 void Controller::SolveLegs() {
   const model::LegGeometry& geometry = model_.leg_geometry();
+  const bool aligned =
+      config_.controller.inclination_enabled &&
+      config_.inclination.foot_orientation == control::FootOrientationMode::kAligned;
   for (LegId leg : kAllLegs) {
     const Vec3 p_LF = model_.X_BL(leg).inverse() * data_.p_BF_cmd[leg];
-    kinematics::IkResult ik = kinematics::SolveLegIk(geometry, p_LF, data_.foot_orientation[leg]);
-    if (ik.status == kinematics::IkStatus::kOutOfReach) {
-      const kinematics::IkResult fallback =
-          kinematics::SolveLegIk(geometry, p_LF, kinematics::FootOrientation{});
-      if (fallback.status != kinematics::IkStatus::kOutOfReach) {
-        ik = fallback;
-        ++faults_.orientation_fallback;
-      }
+    double s = 1.0;
+    const kinematics::IkResult ik =
+        aligned ? SolveNearestAligned(geometry, p_LF, data_.foot_orientation[leg], &s)
+                : kinematics::SolveLegIk(geometry, p_LF, data_.foot_orientation[leg]);
+    data_.alignment[leg] = aligned ? s : 0.0;
+    if (aligned && data_.stance[leg]) {
+      ++faults_.stance_aligned_ticks;
+      if (s < 1.0) ++faults_.orientation_fallback;
     }
     data_.p_LF_cmd[leg] = p_LF;
     data_.ik_status[leg] = ik.status;

@@ -60,7 +60,11 @@ struct ControllerFaults {
   std::uint64_t stale_imu = 0;        ///< ticks with IMU data older than stale_timeout
   std::uint64_t invalid_pose = 0;     ///< ticks without a valid pose estimate
   std::uint64_t stride_rejected = 0;  ///< stride generator input rejections
-  /// Aligned foot orientation unreachable: tarsus vertical instead.
+  /// Stance legs' ticks with the aligned foot orientation (inclination.foot_orientation:
+  /// aligned); the denominator of orientation_fallback.
+  std::uint64_t stance_aligned_ticks = 0;
+  /// Of those, ticks where the aligned orientation did not reach the foot target exactly: the
+  /// nearest reachable orientation on the way to the vertical tarsus was used instead.
   std::uint64_t orientation_fallback = 0;
   std::uint64_t impedance_clamped = 0;   ///< impedance deflections that hit max_deflection
   std::uint64_t impedance_rejected = 0;  ///< impedance updates with a non-finite force
@@ -81,6 +85,7 @@ struct ControllerFaults {
     v("stale_imu", stale_imu);
     v("invalid_pose", invalid_pose);
     v("stride_rejected", stride_rejected);
+    v("stance_aligned_ticks", stance_aligned_ticks);
     v("orientation_fallback", orientation_fallback);
     v("impedance_clamped", impedance_clamped);
     v("impedance_rejected", impedance_rejected);
@@ -150,6 +155,9 @@ struct ControllerData {
   PerLeg<Vec3> p_BF_cmd{};   ///< foot tip command in B [m]
   // SolveLegs.
   PerLeg<kinematics::FootOrientation> foot_orientation{};  ///< (delta_d, beta_d) used
+  /// Share of the way from the vertical tarsus to the aligned orientation that was reached per
+  /// leg: 1 aligned, 0 vertical (SolveLegs) [-].
+  PerLeg<double> alignment{};
   PerLeg<Vec3> p_LF_cmd{};                   ///< foot tip target handed to the IK, in L [m]
   PerLeg<kinematics::IkStatus> ik_status{};  ///< IK outcome per leg
 };
