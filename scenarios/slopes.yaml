@@ -1,6 +1,7 @@
 # Planar ramps for the foot-orientation experiment (issue 12, paper sec 3.2): 10, 20 and 30 deg
-# traversed across the slope, then uphill, plateau and downhill at the same angles (the
-# steepest last, so that a robot stuck there has measured all the others). The ramps
+# uphill, plateau and downhill, and traversed across the slope. Ordered by how hard each was
+# for the robot in a first trial (both foot orientations fell on the 20 deg traverse and stuck
+# at the crest of the 30 deg ramp), so that a run that ends on one has measured the easier ones. The ramps
 # are concrete: rubber feet on concrete, mu_k 0.8 (Serway & Jewett, table of coefficients of
 # friction; scenario.cc), which holds a standing foot up to atan(0.8) = 38.7 deg. Ramp lengths
 # are chosen so that about ten seconds of stance are measured on each at the robot's speed.
@@ -15,8 +16,6 @@ waypoints:
 segments:
   - {name: start, type: flat, length: 1.0, surface: concrete}
   - {name: across10, type: slope, profile: cross, angle_deg: 10, length: 1.5, surface: concrete}
-  - {name: across20, type: slope, profile: cross, angle_deg: 20, length: 1.5, surface: concrete}
-  - {name: across30, type: slope, profile: cross, angle_deg: 30, length: 1.5, surface: concrete}
   - {name: flat0, type: flat, length: 0.5, surface: concrete}
   - {name: up10, type: slope, profile: up, angle_deg: 10, length: 1.0, surface: concrete}
   - {name: top10, type: flat, length: 0.5, surface: concrete}
@@ -30,4 +29,6 @@ segments:
   - {name: top30, type: flat, length: 0.6, surface: concrete}
   - {name: down30, type: slope, profile: down, angle_deg: 30, length: 1.0, surface: concrete}
   - {name: flat3, type: flat, length: 0.5, surface: concrete}
+  - {name: across20, type: slope, profile: cross, angle_deg: 20, length: 1.5, surface: concrete}
+  - {name: across30, type: slope, profile: cross, angle_deg: 30, length: 1.5, surface: concrete}
   - {name: end, type: flat, length: 0.8, surface: concrete}

@@ -147,6 +147,34 @@ PY
     expect_exit 2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" --backend cloud --out "$tmp/e"
     expect_err "--backend: value 'cloud'"
     ;;
+  experiment_variants)
+    # Issue 12: sets made of config overrides (--variant), validated like --set.
+    flat="$src/tests/data/flat_1m.yaml"
+    expect_exit 2 "$weaver" experiment --scenario "$flat" --variant novalue --out "$tmp/e"
+    expect_err "--variant: value 'novalue' is not NAME:key=value"
+    expect_exit 2 "$weaver" experiment --scenario "$flat" --variant "v:inclination.foot_orientation=sideways" --out "$tmp/e"
+    expect_err "--variant v: inclination.foot_orientation: value 'sideways'"
+    expect_exit 2 "$weaver" experiment --scenario "$flat" --variant "a:mode=turbo" --out "$tmp/e"
+    expect_err "mode 'turbo'"
+    expect_exit 2 "$weaver" experiment --scenario "$flat" --variant "a:runner.log_rate=5" \
+      --variant "a:runner.log_rate=10" --out "$tmp/e"
+    expect_err "name 'a' is used twice"
+    expect_exit 2 "$weaver" experiment --scenario "$flat" --variant "combined:runner.log_rate=5" --out "$tmp/e"
+    expect_err "has the name of an adaptation mode"
+    expect_exit 0 "$weaver" experiment --scenario "$flat" --runs 1 --jobs 2 --max-time 2 \
+      --variant "aligned:inclination.foot_orientation=aligned" \
+      --variant "vertical:inclination.foot_orientation=vertical,mode=proprioceptive,sim.physics.start_xy=[0.5,0.0]" \
+      --out "$tmp/v"
+    grep -q '"baseline": "aligned"' "$tmp/v/experiment.json" || fail "baseline: $(head -c 300 "$tmp/v/experiment.json")"
+    grep -q '"foot_orientation": "vertical"' "$tmp/v/runs/vertical-seed1/summary.json" ||
+      fail "variant override not applied"
+    grep -q '"foot_orientation": "aligned"' "$tmp/v/runs/aligned-seed1/summary.json" ||
+      fail "aligned run: $(grep -A3 alignment "$tmp/v/runs/aligned-seed1/summary.json")"
+    grep -q '"mode": "proprioceptive"' "$tmp/v/runs/vertical-seed1/summary.json" || fail "variant mode"
+    grep -q '"mode": "non-adaptive"' "$tmp/v/runs/aligned-seed1/summary.json" || fail "default mode"
+    grep -q 'start_xy=\[0.5,0.0\]' "$tmp/v/manifest.json" || fail "list value split at its comma"
+    grep -q "Segments crossed" "$tmp/v/report.html" || fail "no crossed-segments table"
+    ;;
   calibrate_fits_shipped_tuples)
     expect_exit 0 "$weaver" calibrate --data "$src/config/calibration_tuples.csv" --out "$tmp/coeffs.yaml"
     grep -q "^adaptation:" "$tmp/coeffs.yaml" || fail "no adaptation section"

@@ -59,6 +59,33 @@ SegmentStats StatsOf(const std::vector<const RunSummary*>& runs, const std::stri
   return {ComputeMeanStd(cot), ComputeMeanStd(vr), ComputeMeanStd(vp)};
 }
 
+/// Segment `name` over every run of a set that crossed it, finished or not (issue 12: on the
+/// slopes course a run stuck on the steepest ramp still measured the others): CoT, joint torque
+/// RMS and copper loss, mean and standard deviation over those runs.
+json CrossedStats(const std::vector<RunRecord>& runs, const std::string& mode,
+                  const std::string& name) {
+  std::vector<double> cot, torque, copper;
+  for (const auto& r : runs) {
+    if (r.mode != mode || !r.summary) continue;
+    const SegmentMetrics* m = FindSegment(*r.summary, name);
+    if (m == nullptr || !m->crossed) continue;
+    cot.push_back(m->cot_mean);
+    for (const SegmentPhysics& p : r.summary->physics) {
+      if (p.name != name) continue;
+      torque.push_back(p.joint_torque_rms);
+      copper.push_back(p.power_w.copper);
+    }
+  }
+  const MeanStd c = ComputeMeanStd(cot), t = ComputeMeanStd(torque), w = ComputeMeanStd(copper);
+  return {{"runs", c.count},
+          {"cot_mean", Num(c.mean)},
+          {"cot_std", Num(c.std)},
+          {"joint_torque_rms", Num(t.mean)},
+          {"joint_torque_rms_std", Num(t.std)},
+          {"copper_w", Num(w.mean)},
+          {"copper_w_std", Num(w.std)}};
+}
+
 /// Simulator diagnostics of segment `name` ("total": the whole run) over every run of a set that
 /// wrote a summary, finished or not (a stalled run shows why it stalled): counts per metre of
 /// progress over all runs, shares and power terms as means over runs.
@@ -159,6 +186,19 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
     for (const auto& name : segment_names) physics[name] = PhysicsStats(runs, mode, name);
     physics["total"] = PhysicsStats(runs, mode, "total");
     set["physics"] = physics;
+    json crossed = json::object();
+    for (const auto& name : segment_names) crossed[name] = CrossedStats(runs, mode, name);
+    set["crossed"] = crossed;
+    // How often the aligned foot orientation was out of reach on a stance leg, over all runs.
+    std::vector<double> fallback;
+    for (const auto& r : runs) {
+      if (r.mode == mode && r.summary && r.summary->alignment.stance_ticks > 0) {
+        fallback.push_back(r.summary->alignment.fallback_pct());
+      }
+    }
+    const MeanStd fb = ComputeMeanStd(fallback);
+    set["alignment_fallback_pct"] = {
+        {"mean", Num(fb.mean)}, {"std", Num(fb.std)}, {"runs", fb.count}};
     sets[mode] = set;
   }
   j["sets"] = sets;

@@ -138,5 +138,38 @@ TEST(AggregateTest, SummaryJsonRoundTripKeepsPhysicsAndTerrainSeed) {
   EXPECT_EQ(ToJson(back), ToJson(s));
 }
 
+// Issue 12: a segment's "crossed" statistics pool every run that crossed it, finished or not,
+// and a set's alignment fallback is the mean over its runs.
+TEST(AggregateTest, CrossedSegmentsPoolEveryRunThatCrossedThem) {
+  auto run = [](int seed, double cot, bool crossed, double torque, RunOutcome outcome) {
+    RunSummary s = MakeRun("aligned", seed, cot, 0.001, outcome);
+    s.segments[0].crossed = crossed;
+    SegmentPhysics p;
+    p.name = "A";
+    p.joint_torque_rms = torque;
+    p.distance_m = 1.0;
+    s.physics = {p};
+    s.alignment.stance_ticks = 1000;
+    s.alignment.fallback_ticks = static_cast<std::uint64_t>(10 * seed);
+    return s;
+  };
+  std::vector<RunRecord> runs = {
+      {"aligned", 1, "d1", run(1, 20.0, true, 2.0, RunOutcome::kFinished), ""},
+      {"aligned", 2, "d2", run(2, 24.0, true, 3.0, RunOutcome::kTimeout), ""},
+      {"aligned", 3, "d3", run(3, 99.0, false, 9.0, RunOutcome::kTimeout), ""},
+  };
+  const auto j =
+      nlohmann::json::parse(AggregateExperiment("slopes", 3, "aligned", {"aligned"}, runs));
+  const auto& a = j["sets"]["aligned"]["crossed"]["A"];
+  EXPECT_EQ(a["runs"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(a["cot_mean"].get<double>(), 22.0);
+  EXPECT_DOUBLE_EQ(a["joint_torque_rms"].get<double>(), 2.5);
+  // Finished runs only for the paper's statistics.
+  EXPECT_DOUBLE_EQ(j["sets"]["aligned"]["segments"]["A"]["cot_mean"].get<double>(), 20.0);
+  const auto& fb = j["sets"]["aligned"]["alignment_fallback_pct"];
+  EXPECT_EQ(fb["runs"].get<int>(), 3);
+  EXPECT_DOUBLE_EQ(fb["mean"].get<double>(), 2.0);
+}
+
 }  // namespace
 }  // namespace weaver::experiments

@@ -215,6 +215,34 @@ Variant ParseVariant(const std::string& text) {
   return v;
 }
 
+/// Adds one set per variant to `c`: the same seeds, the global overrides then the variant's
+/// (validated like --set; a bad one names the variant), its mode or `default_mode`.
+void AddVariantSets(const ExperimentOptions& o, const std::vector<Variant>& variants,
+                    const std::string& default_mode, Campaign* c) {
+  for (const Variant& v : variants) {
+    std::vector<std::string> overrides = o.overrides;
+    overrides.insert(overrides.end(), v.overrides.begin(), v.overrides.end());
+    try {
+      LoadWeaverConfig(o.config_path, overrides);
+    } catch (const ConfigError& e) {
+      std::vector<std::string> problems;
+      for (const std::string& p : e.problems())
+        problems.push_back("--variant " + v.name + ": " + p);
+      throw ConfigError(e.source(), problems);
+    }
+    const std::string mode = v.mode.empty() ? default_mode : v.mode;
+    Campaign one = MakeExperimentCampaign(o.scenario, c->scenario, {mode}, o.runs, o.seed,
+                                          c->baseline, o.config_path, o.max_time_s);
+    for (CampaignEntry& e : one.entries) {
+      e.set = v.name;
+      e.id = v.name + "-seed" + std::to_string(e.seed);
+      e.overrides = overrides;
+      c->entries.push_back(std::move(e));
+    }
+    c->sets.push_back(v.name);
+  }
+}
+
 /// The campaign of `weaver experiment --scenario S --modes ... [--variant ...] --runs N`.
 Campaign ExperimentCampaign(const ExperimentOptions& o) {
   std::vector<Variant> variants;
@@ -248,30 +276,7 @@ Campaign ExperimentCampaign(const ExperimentOptions& o) {
   Campaign c = MakeExperimentCampaign(o.scenario, scenario.name, modes, o.runs, o.seed, baseline,
                                       o.config_path, o.max_time_s);
   for (auto& e : c.entries) e.overrides = o.overrides;
-  // Each variant: a set of its own with the same seeds, the global overrides then its own.
-  const std::string default_mode = modes.empty() ? "non-adaptive" : modes.front();
-  for (const Variant& v : variants) {
-    std::vector<std::string> overrides = o.overrides;
-    overrides.insert(overrides.end(), v.overrides.begin(), v.overrides.end());
-    try {
-      LoadWeaverConfig(o.config_path, overrides);
-    } catch (const ConfigError& e) {
-      std::vector<std::string> problems;
-      for (const std::string& p : e.problems())
-        problems.push_back("--variant " + v.name + ": " + p);
-      throw ConfigError(e.source(), problems);
-    }
-    const std::string mode = v.mode.empty() ? default_mode : v.mode;
-    Campaign one = MakeExperimentCampaign(o.scenario, scenario.name, {mode}, o.runs, o.seed,
-                                          baseline, o.config_path, o.max_time_s);
-    for (CampaignEntry& e : one.entries) {
-      e.set = v.name;
-      e.id = v.name + "-seed" + std::to_string(e.seed);
-      e.overrides = overrides;
-      c.entries.push_back(std::move(e));
-    }
-    c.sets.push_back(v.name);
-  }
+  AddVariantSets(o, variants, modes.empty() ? "non-adaptive" : modes.front(), &c);
   if (std::find(c.sets.begin(), c.sets.end(), baseline) == c.sets.end()) {
     throw ConfigError("command line",
                       {"--baseline: value '" + baseline + "' is not among the sets"});

@@ -454,6 +454,56 @@ std::string BuildReportHtml(const ReportInput& in) {
   }
   html += "</table>";
 
+  // Every run that crossed a segment, finished or not (the slopes course's comparison).
+  html +=
+      "<h2>Segments crossed</h2><p>Over every run that crossed the segment, finished or not "
+      "(a run stuck later still measured it): runs, CoT, RMS of the 30 joint torques and the "
+      "servos' copper loss, mean &plusmn; std; the change against " +
+      Escape(baseline) + " in %. Aligned-foot fallback over stance ticks per set: ";
+  for (const auto& mode : modes) {
+    const auto& fb = j["sets"][mode]["alignment_fallback_pct"];
+    if (fb.is_null() || fb["mean"].is_null()) continue;
+    html += Escape(mode) + " " + Fmt(fb["mean"].get<double>(), 2) + " &plusmn; " +
+            Fmt(fb["std"].is_null() ? kNaN : fb["std"].get<double>(), 2) + " %; ";
+  }
+  html += "</p><table><tr><th>segment</th>";
+  for (const auto& mode : modes) {
+    html += "<th>" + Escape(mode) +
+            " runs</th><th>CoT</th><th>torque RMS [N m]</th>"
+            "<th>copper [W]</th>";
+    if (mode != baseline) html += "<th>&Delta;CoT [%]</th><th>&Delta;torque [%]</th>";
+  }
+  html += "</tr>";
+  for (const auto& seg : in.segments) {
+    html += "<tr><td>" + Escape(seg.name) + "</td>";
+    auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
+    const auto& base = j["sets"][baseline]["crossed"];
+    for (const auto& mode : modes) {
+      const auto& c = j["sets"][mode]["crossed"];
+      if (!c.contains(seg.name)) {
+        html += "<td colspan='4'></td>";
+        continue;
+      }
+      const auto& x = c[seg.name];
+      html += "<td>" + std::to_string(x["runs"].get<int>()) + "</td><td>" +
+              Fmt(num(x["cot_mean"])) + " &plusmn; " + Fmt(num(x["cot_std"])) + "</td><td>" +
+              Fmt(num(x["joint_torque_rms"]), 3) + " &plusmn; " +
+              Fmt(num(x["joint_torque_rms_std"]), 3) + "</td><td>" + Fmt(num(x["copper_w"]), 1) +
+              "</td>";
+      if (mode != baseline) {
+        const bool have = base.contains(seg.name);
+        const auto change = [&](const char* key) {
+          return have ? 100.0 * (num(x[key]) - num(base[seg.name][key])) / num(base[seg.name][key])
+                      : kNaN;
+        };
+        html += "<td>" + Fmt(change("cot_mean")) + "</td><td>" + Fmt(change("joint_torque_rms")) +
+                "</td>";
+      }
+    }
+    html += "</tr>";
+  }
+  html += "</table>";
+
   // Table 3/4 style per adaptive set.
   for (const auto& mode : modes) {
     if (!j["reductions"].contains(mode)) continue;

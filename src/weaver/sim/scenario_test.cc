@@ -167,6 +167,27 @@ TEST(Scenario, StonesAreParsedAndValidated) {
   EXPECT_NE(msg3.find("segments[3].stones.colour"), std::string::npos) << msg3;
 }
 
+TEST(Scenario, SlopeProfileIsOptionalAndValidated) {
+  const std::string head = "name: p\nwidth: 0.9\nseed: 1\nwaypoints: [[0, 0], [2, 0]]\nsegments:\n";
+  const Scenario ok =
+      ParseScenario(head +
+                        "  - {name: a, type: slope, angle_deg: 10, length: 1}\n"
+                        "  - {name: b, type: slope, profile: cross, angle_deg: 40, length: 1}\n",
+                    "ok.yaml");
+  EXPECT_EQ(ok.segments[0].profile, SlopeProfile::kRidge);
+  EXPECT_EQ(ok.segments[1].profile, SlopeProfile::kCross);
+  try {
+    ParseScenario(
+        head + "  - {name: a, type: slope, profile: sideways, angle_deg: 10, length: 1}\n",
+        "bad.yaml");
+    FAIL() << "profile 'sideways' accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("segments[0].profile: value 'sideways'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Scenario, UnknownSegmentTypeAndSurface) {
   const std::string msg = ErrorOf(Replace(kGood, "type: slope", "type: stairs"));
   EXPECT_NE(msg.find("segments[1].type: value 'stairs' is not one of"), std::string::npos) << msg;

@@ -170,6 +170,44 @@ TEST(Terrain, SlopeRisesThenFalls) {
   EXPECT_NEAR(b.max_height, rise * 0.8, 1e-9);
 }
 
+// Up and down ramps move the ground level the course continues at; a cross slope inclines the
+// ground across the course with a level centre line, twisting in and out without a step.
+TEST(Terrain, SlopeProfilesUpDownAndCross) {
+  const Scenario s = ParseScenario(R"(name: profiles
+width: 0.9
+seed: 1
+waypoints: [[0, 0], [6, 0]]
+segments:
+  - {name: up, type: slope, profile: up, angle_deg: 20, length: 1.0}
+  - {name: top, type: flat, length: 1.0, surface: wood}
+  - {name: down, type: slope, profile: down, angle_deg: 20, length: 1.0}
+  - {name: across, type: slope, profile: cross, angle_deg: 30, length: 1.5}
+  - {name: after, type: flat, length: 1.0, surface: wood}
+)",
+                                   "profiles.yaml");
+  const Terrain t = BuildTerrain(s);
+  const Heightfield& h = t.hfield;
+  const double rise = std::tan(20.0 * kPi / 180.0);
+  EXPECT_NEAR(h.HeightAt(0.5, 0.2), 0.5 * rise, 1e-9);
+  EXPECT_NEAR(h.HeightAt(1.5, -0.3), rise, 1e-9);  // the plateau continues at the top
+  EXPECT_NEAR(h.HeightAt(2.25, 0.0), 0.75 * rise, 1e-9);
+  EXPECT_NEAR(h.HeightAt(3.0 + 0.75, 0.0), 0.0, 1e-9);  // cross: centre line level
+  EXPECT_NEAR(h.HeightAt(3.0 + 0.75, 0.3), std::tan(30.0 * kPi / 180.0) * 0.3, 1e-9);
+  EXPECT_NEAR(h.HeightAt(3.0 + 0.75, -0.3), -std::tan(30.0 * kPi / 180.0) * 0.3, 1e-9);
+  EXPECT_NEAR(h.HeightAt(5.0, 0.3), 0.0, 1e-9);
+  EXPECT_NEAR(h.HeightAt(t.length() + 0.5, 0.0), 0.0, 1e-9);  // the end margin follows
+  // No step anywhere: neighbouring samples along x differ by what a 60 deg incline gives over
+  // one spacing at most (the twist of the cross slope is steepest at the far margins, ~46 deg).
+  const double max_step = std::tan(60.0 * kPi / 180.0) * h.spacing;
+  for (int r = 0; r < h.rows; ++r) {
+    for (int c = 1; c < h.cols; ++c) {
+      EXPECT_LE(std::abs(h.heights[r * h.cols + c] - h.heights[r * h.cols + c - 1]), max_step)
+          << "row " << r << " col " << c;
+      if (::testing::Test::HasFailure()) return;
+    }
+  }
+}
+
 TEST(Terrain, MarginsAreFlatAndCoverTheCourse) {
   const Terrain& t = Testbed();
   const Heightfield& h = t.hfield;
