@@ -34,9 +34,10 @@ case "$case_name" in
     ;;
   scenarios)
     expect_exit 0 "$weaver" scenarios
-    [ "$(wc -l < "$tmp/out")" -eq 2 ] || fail "expected one line per built-in course"
+    [ "$(wc -l < "$tmp/out")" -eq 3 ] || fail "expected one line per built-in course"
     expect_out "testbed     8.60 m x 0.91 m, 7 segments: A:flat B:slope C:blocks"
     expect_out "grass "
+    expect_out "slopes     15.90 m x 0.91 m, 18 segments: start:flat across10:slope"
     ;;
   view_writes_page)
     short_run
