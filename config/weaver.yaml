@@ -211,6 +211,7 @@ sim:  # MuJoCo simulation of the robot, sensors and power
     control_rate: 100.0                   # [Hz] controller tick; a multiple of the physics step
     solver_iterations: 50                 # Newton solver iterations
     solver_tolerance: 1e-08               # Newton solver tolerance
+    noslip_iterations: 0                  # MuJoCo no-slip post-solver iterations (removes contact creep)
     foot_friction: 1.0                    # foot friction where no terrain segment sets one
     max_contacts: 600                     # contact list size (nconmax)
     max_constraint_rows: 2400             # constraint rows (njmax)

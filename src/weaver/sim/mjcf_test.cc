@@ -176,6 +176,17 @@ TEST_F(MjcfTest, DecorationAddsGrassOnlyWhenAsked) {
   EXPECT_EQ(decorated->nq, plain->nq);
 }
 
+// sim.physics.noslip_iterations reaches MuJoCo's option (0 by default: off).
+TEST_F(MjcfTest, NoSlipIterationsReachTheModel) {
+  ModelPtr off = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(off, nullptr);
+  EXPECT_EQ(off->opt.noslip_iterations, 0);
+  config_.physics.noslip_iterations = 10;
+  ModelPtr on = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(on, nullptr);
+  EXPECT_EQ(on->opt.noslip_iterations, 10);
+}
+
 TEST_F(MjcfTest, RejectsAnEmptyHeightfield) {
   Terrain empty;
   EXPECT_THROW(BuildWorldMjcf(robot_, config_, empty, camera_, false), std::invalid_argument);

@@ -16,6 +16,11 @@ struct PhysicsConfig {
   double control_rate = 100.0;     ///< controller tick; servo goals held between ticks [Hz]
   int solver_iterations = 50;      ///< Newton iterations (uses 1-3 in practice)
   double solver_tolerance = 1e-8;  ///< Newton solver tolerance [-]
+  /// MuJoCo's no-slip post-solver iterations (0: off). MuJoCo's soft contacts let a loaded foot
+  /// creep under a tangential load well inside the friction cone; the no-slip pass removes
+  /// that creep (MuJoCo documentation, "noslip_iterations"). Off by default: every published
+  /// result was measured without it (docs/results.md, issue 12).
+  int noslip_iterations = 0;
   double foot_friction = 1.0;      ///< rubber foot sliding friction where no segment sets one [-]
   int max_contacts = 600;          ///< MuJoCo nconmax; a full list is a warning and fails the run
   int max_constraint_rows = 2400;  ///< MuJoCo njmax; mjData holds 12 njmax^2 bytes
@@ -30,6 +35,8 @@ struct PhysicsConfig {
             {"Hz", {1.0, 1000.0}, "controller tick; a multiple of the physics step"});
     v.Field("solver_iterations", solver_iterations, {"-", {1, 1000}, "Newton solver iterations"});
     v.Field("solver_tolerance", solver_tolerance, {"-", {0.0, 1e-2}, "Newton solver tolerance"});
+    v.Field("noslip_iterations", noslip_iterations,
+            {"-", {0, 1000}, "MuJoCo no-slip post-solver iterations (removes contact creep)"});
     v.Field("foot_friction", foot_friction,
             {"-", {0.0, 5.0}, "foot friction where no terrain segment sets one"});
     v.Field("max_contacts", max_contacts, {"-", {10, 100000}, "contact list size (nconmax)"});
