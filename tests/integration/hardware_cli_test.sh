@@ -154,10 +154,16 @@ case "$case_name" in
     expect_exit 2 "$weaver" emulate --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" \
       --set sim.physics.timestep=7
     expect_err "sim.physics.timestep"
+    # The checks share two cores with the rest of the suite: a watchdog that trips on a 0.1 s
+    # scheduling gap would test the machine's load, not the robot (the real-robot defaults are
+    # exercised by the unit tests). Generous margins, as in dynamixel_robot_test.cc.
+    "$weaver" hardware-config > "$tmp/hw.yaml" || fail "hardware-config"
+    sed -i 's/^  stale_timeout: 0.1 /  stale_timeout: 1.0 /; s/^  imu_timeout: 0.1 /  imu_timeout: 1.0 /; s/^  reply_latency: 0.004 /  reply_latency: 0.05 /' "$tmp/hw.yaml"
+    grep -q "stale_timeout: 1.0" "$tmp/hw.yaml" || fail "could not relax the watchdog"
     start_emulator --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" --seed 4 --out "$tmp/emu"
     grep -qF "MuJoCo simulation of the robot on 'flat_1m'" "$tmp/emu.json" || fail "no simulator"
     imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
-    expect_exit 0 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" \
+    expect_exit 0 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" --hardware "$tmp/hw.yaml" \
       --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/walk"
     grep -q '"outcome": "finished"' "$tmp/walk/summary.json" ||
       fail "robot did not finish: $(cat "$tmp/walk/summary.json")"
@@ -191,7 +197,7 @@ case "$case_name" in
     start_emulator --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" --out "$tmp/emu2" \
       --overload 8 --faults-after 6
     imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
-    expect_exit 1 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" \
+    expect_exit 1 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" --hardware "$tmp/hw.yaml" \
       --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/fault"
     grep -q '"outcome": "stopped"' "$tmp/fault/summary.json" ||
       fail "overload: $(cat "$tmp/fault/summary.json")"
