@@ -5,7 +5,8 @@ if(TARGET weaver)
     bad_config_wrong_type bad_config_out_of_range bad_mode malformed_scenario run_short_course
     experiment_survives_crash experiment_resume_after_kill bad_set_override
     bad_calibration_data
-    calibrate_fits_shipped_tuples run_leg_inertial_odometry experiment_variants)
+    calibrate_fits_shipped_tuples run_leg_inertial_odometry experiment_variants
+    run_interrupted_by_signal)
   foreach(case ${_cli_cases})
     add_test(NAME cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh ${case}

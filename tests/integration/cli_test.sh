@@ -147,6 +147,32 @@ PY
     expect_exit 2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" --backend cloud --out "$tmp/e"
     expect_err "--backend: value 'cloud'"
     ;;
+  run_interrupted_by_signal)
+    # Issue 14: SIGINT / SIGTERM end a run cleanly with what it has, exit 130 / 143.
+    for sig in INT TERM; do
+      "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
+        --out "$tmp/$sig" > "$tmp/out" 2> "$tmp/err" &
+      pid=$!
+      for _ in $(seq 100); do [ -s "$tmp/$sig/config.yaml" ] && break; sleep 0.1; done
+      sleep 2
+      kill -$sig "$pid"
+      wait "$pid"
+      got=$?
+      want=$([ $sig = INT ] && echo 130 || echo 143)
+      [ "$got" -eq "$want" ] || { cat "$tmp/err"; fail "SIG$sig: exit $got, expected $want"; }
+      grep -q '"outcome": "interrupted"' "$tmp/$sig/summary.json" ||
+        fail "SIG$sig: $(head -c 400 "$tmp/$sig/summary.json")"
+      rows=$(wc -l < "$tmp/$sig/timeseries.csv")
+      [ "$rows" -gt 2 ] || fail "SIG$sig: timeseries has $rows lines"
+      [ -s "$tmp/$sig/recording.json" ] || fail "SIG$sig: no recording"
+      ls "$tmp/$sig" | grep -q '\.tmp$' && fail "SIG$sig: a temporary file was left"
+    done
+    # An output directory that cannot be made: exit 1 naming the path, before any simulation.
+    touch "$tmp/file"
+    expect_exit 1 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
+      --out "$tmp/file/run"
+    expect_err "$tmp/file/run"
+    ;;
   experiment_variants)
     # Issue 12: sets made of config overrides (--variant), validated like --set.
     flat="$src/tests/data/flat_1m.yaml"

@@ -122,6 +122,34 @@ int ConfigCommand(const std::string& config_path) {
   return 0;
 }
 
+namespace {
+
+volatile std::sig_atomic_t g_run_signal = 0;
+extern "C" void OnRunSignal(int signal) { g_run_signal = signal; }
+
+// SIGINT and SIGTERM end the run after the current tick (its results are written); the
+// previous handlers come back at the end.
+class RunSignals {
+ public:
+  RunSignals() {
+    g_run_signal = 0;
+    int_ = std::signal(SIGINT, OnRunSignal);
+    term_ = std::signal(SIGTERM, OnRunSignal);
+  }
+  ~RunSignals() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+  }
+  RunSignals(const RunSignals&) = delete;
+  RunSignals& operator=(const RunSignals&) = delete;
+
+ private:
+  void (*int_)(int) = SIG_DFL;
+  void (*term_)(int) = SIG_DFL;
+};
+
+}  // namespace
+
 int RunCommand(const RunOptions& o) {
   const WeaverConfig config = LoadWeaverConfig(o.config_path, o.overrides);
   // Test hook: lets the end-to-end tests check that an experiment survives a crashing run.
@@ -139,12 +167,16 @@ int RunCommand(const RunOptions& o) {
   request.progress = o.progress;
   request.frames_dir = o.frames_dir;
   request.on_sample = o.on_sample;  // issue 15
+  request.stop_signal = &g_run_signal;
+  RunSignals signals;
   const RunSummary s = RunScenario(config, request);
   std::fprintf(stderr, "%s %s seed %d: %s (%s) after %.1f s, %.2f m, CoT %.2f, %.3f m/s\n",
                s.scenario.c_str(), s.mode.c_str(), s.seed, OutcomeName(s.outcome),
                s.message.c_str(), s.time_s, s.distance_m, s.cot_mean, s.velocity_mean);
   std::fprintf(stderr, "results in %s/{summary.json,timeseries.csv,config.yaml}\n",
                o.out_dir.c_str());
+  // A signal's conventional shell status: 128 + its number (SIGINT 130, SIGTERM 143).
+  if (s.outcome == RunOutcome::kInterrupted) return 128 + static_cast<int>(g_run_signal);
   return s.outcome == RunOutcome::kFailed ? 1 : 0;
 }
 

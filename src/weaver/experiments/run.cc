@@ -15,6 +15,7 @@
 #include "weaver/experiments/closed_loop.h"
 #include "weaver/experiments/recorder.h"
 #include "weaver/experiments/recording.h"
+#include "weaver/experiments/text_file.h"
 #include "weaver/gait/gait_schedule.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/perception/image_io.h"
@@ -73,9 +74,10 @@ std::string DiagnosticsJson(const sim::Diagnostics& d) {
   return j.dump(2) + "\n";
 }
 
+// Every output file is written atomically (temporary file + rename): a reader never sees half
+// of one, and a failure names the path (std::runtime_error).
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
+  WriteAtomically(path, text);
 }
 
 adaptation::AdaptationMode ParseModeOrThrow(const std::string& mode) {
@@ -141,6 +143,9 @@ void SetOutcome(const LoopResult& loop, const sim::SimulatedRobot& robot,
   } else if (loop.end == LoopEnd::kStopped && robot.last_step() == sim::StepStatus::kDiverged) {
     summary->outcome = RunOutcome::kFailed;
     summary->message = "simulation diverged: " + world.failure();
+  } else if (loop.end == LoopEnd::kObserver) {
+    summary->outcome = RunOutcome::kInterrupted;
+    summary->message = "interrupted by a signal; results written up to here";
   } else if (loop.end == LoopEnd::kStopped) {
     summary->outcome = RunOutcome::kFell;
     const Pose3 X = world.X_WB();
@@ -315,7 +320,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     recording.Sample(robot.world(), controller.data().pose.p_WB, controller.last_frame());
     if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), false);
     progress.Show(m.t, p.x());
-    return true;
+    return request.stop_signal == nullptr || *request.stop_signal == 0;
   };
   auto on_frame = [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); };
   const LoopResult loop = RunClosedLoop(robot, controller, options, on_tick, on_frame);

@@ -1,6 +1,7 @@
 #pragma once
 /// One closed-loop run of the simulated robot along a course (`weaver run`).
 
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -29,6 +30,9 @@ struct RunRequest {
   /// Viewer (issue 15): called after every control tick with the recording and the signals so
   /// far, and once more with done = true at the end (the live view of `weaver run --view`).
   std::function<void(const Recording&, const Timeseries&, bool done)> on_sample;
+  /// When set and nonzero (a signal number, stored by a signal handler), the run ends after the
+  /// current tick with outcome `interrupted` and writes what it has.
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
 
 /// The terrain seed a run uses: none (the scenario's own) when the terrain is fixed, else the

@@ -309,7 +309,7 @@ int RunWithMedia(const RunOptions& run_in, const RunMediaOptions& media) {
     };
   }
   const int rc = RunCommand(run);
-  if (live) {
+  if (live && rc < 128) {  // a run ended by Ctrl-C ends the viewer too
     std::fprintf(stderr, "live view: run over, %ld requests served; still serving on port %d %s\n",
                  live->requests(), media.view_port,
                  media.view_linger_s < 0 ? "until Ctrl-C" : "for --view-linger seconds");
