@@ -153,8 +153,12 @@ PY
       "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
         --out "$tmp/$sig" > "$tmp/out" 2> "$tmp/err" &
       pid=$!
-      for _ in $(seq 100); do [ -s "$tmp/$sig/config.yaml" ] && break; sleep 0.1; done
-      sleep 2
+      # Wait until the robot has walked a second of simulated time (the progress line), however
+      # loaded the machine is.
+      for _ in $(seq 600); do
+        tr '\r' '\n' < "$tmp/err" | grep -Eq 't = +([1-9][0-9]*)\.[0-9] s' && break
+        sleep 0.1
+      done
       kill -$sig "$pid"
       wait "$pid"
       got=$?
@@ -163,7 +167,7 @@ PY
       grep -q '"outcome": "interrupted"' "$tmp/$sig/summary.json" ||
         fail "SIG$sig: $(head -c 400 "$tmp/$sig/summary.json")"
       rows=$(wc -l < "$tmp/$sig/timeseries.csv")
-      [ "$rows" -gt 2 ] || fail "SIG$sig: timeseries has $rows lines"
+      [ "$rows" -gt 10 ] || fail "SIG$sig: timeseries has $rows lines"
       [ -s "$tmp/$sig/recording.json" ] || fail "SIG$sig: no recording"
       ls "$tmp/$sig" | grep -q '\.tmp$' && fail "SIG$sig: a temporary file was left"
     done

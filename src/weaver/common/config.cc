@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -11,12 +12,69 @@
 
 namespace weaver {
 
+namespace {
+
+// Length of the UTF-8 sequence that starts at s[i], or 0 when it is not valid UTF-8.
+std::size_t Utf8Length(const std::string& s, std::size_t i) {
+  const auto c = static_cast<unsigned char>(s[i]);
+  std::size_t n = c < 0x80           ? 1
+                  : (c >> 5) == 0x6  ? 2
+                  : (c >> 4) == 0xE  ? 3
+                  : (c >> 3) == 0x1E ? 4
+                                     : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return 0;
+  }
+  return n;
+}
+
+// `text` with control characters and non-UTF-8 bytes as \xNN, cut after kMaxShownValue
+// characters.
+std::string Printable(const std::string& text) {
+  std::string out;
+  std::size_t chars = 0;
+  std::size_t i = 0;
+  while (i < text.size() && chars < kMaxShownValue) {
+    const std::size_t n = Utf8Length(text, i);
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7F))) {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+      out += hex;
+      i += 1;
+    } else {
+      out.append(text, i, n);
+      i += n;
+    }
+    ++chars;
+  }
+  if (i < text.size()) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
+}  // namespace
+
 std::string ShowYamlNode(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "null";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsScalar()) return "'" + Printable(node.Scalar()) + "'";
   YAML::Emitter out;
   out << YAML::Flow << node;
-  return out.c_str();
+  return Printable(out.c_str());
+}
+
+std::string NotTextReason(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    if (text[i] == '\0') return "binary data (a NUL byte at byte " + std::to_string(i) + ")";
+    const std::size_t n = Utf8Length(text, i);
+    if (n == 0) {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "0x%02X", static_cast<unsigned char>(text[i]));
+      return std::string("not UTF-8 text (byte ") + hex + " at byte " + std::to_string(i) + ")";
+    }
+    i += n;
+  }
+  return "";
 }
 
 namespace config_internal {
@@ -101,6 +159,11 @@ ConfigReader ConfigReader::Parse(const std::string& text, const std::string& sou
   auto state = std::make_unique<config_internal::ReaderState>();
   state->problems = std::make_shared<std::vector<std::string>>();
   state->source = source;
+  if (const std::string why = NotTextReason(text); !why.empty()) {
+    state->problems->push_back("not a configuration file: " + why);
+    state->ok = false;
+    return ConfigReader(std::move(state));
+  }
   try {
     state->node = YAML::Load(text);
     if (!state->node.IsMap()) {
@@ -110,7 +173,8 @@ ConfigReader ConfigReader::Parse(const std::string& text, const std::string& sou
     }
   } catch (const YAML::Exception& e) {
     state->problems->push_back("YAML syntax error at line " + std::to_string(e.mark.line + 1) +
-                               ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+                               ", column " + std::to_string(e.mark.column + 1) + ": " +
+                               Printable(e.msg));
     state->ok = false;
   }
   return ConfigReader(std::move(state));

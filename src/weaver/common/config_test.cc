@@ -5,6 +5,8 @@
 #include <array>
 #include <string>
 
+#include "weaver/common/yaml_text.h"
+
 namespace weaver {
 namespace {
 
@@ -165,6 +167,24 @@ TEST(ConfigTest, EveryProblemIsListedAtOnce) {
 TEST(ConfigTest, SyntaxErrorAndNonMappingAreReported) {
   EXPECT_NE(ErrorOf("count: [1, 2").find("YAML syntax error at line"), std::string::npos);
   EXPECT_NE(ErrorOf("- 1\n- 2\n").find("top level must be a mapping"), std::string::npos);
+}
+
+// Issue 14 item 6: a quoted bad value is cut to a readable length, control characters and
+// non-UTF-8 bytes are escaped, and binary or non-UTF-8 files are named as such.
+TEST(ConfigTest, ErrorMessagesStayReadable) {
+  const std::string huge = ErrorOf(std::string(5000, 'x'));
+  EXPECT_NE(huge.find("... (5000 bytes)"), std::string::npos) << huge;
+  EXPECT_LT(huge.size(), 300u) << huge;
+  EXPECT_NE(ErrorOf(Replace(kGood, "count: 4",
+                            "count: \"\x01"
+                            "ab\""))
+                .find("'\\x01ab'"),
+            std::string::npos);
+  const std::string binary = ErrorOf(std::string("count: 4\0\x7f", 11));
+  EXPECT_NE(binary.find("binary data (a NUL byte at byte 8)"), std::string::npos) << binary;
+  const std::string latin1 = ErrorOf("name: caf\xe9\n");
+  EXPECT_NE(latin1.find("not UTF-8 text (byte 0xE9 at byte 9)"), std::string::npos) << latin1;
+  EXPECT_EQ(NotTextReason("gain: 0.25 # \xc3\xa9t\xc3\xa9\n"), "");  // UTF-8 is text
 }
 
 TEST(ConfigTest, MissingFileIsAConfigError) {

@@ -320,6 +320,9 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   Scenario sc;
   sc.source = source;
   YAML::Node root;
+  if (const std::string why = NotTextReason(text); !why.empty()) {
+    throw ConfigError(source, {"not a scenario file: " + why});
+  }
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
