@@ -66,9 +66,9 @@ nlohmann::json FaultsJson(const stack::ControllerFaults& f) {
   return j;
 }
 
-}  // namespace
-
-int RobotCommand(const RobotOptions& o) {
+// The configuration of a robot run: the file and overrides, the mode of --mode (cameras
+// required for the modes that see), and leg-inertial odometry (a robot has no ground truth).
+experiments::WeaverConfig RobotConfigOf(const RobotOptions& o) {
   experiments::WeaverConfig config = experiments::LoadWeaverConfig(o.config_path, o.overrides);
   const std::optional<adaptation::AdaptationMode> mode = adaptation::ParseMode(o.mode);
   if (!mode) {
@@ -85,6 +85,33 @@ int RobotCommand(const RobotOptions& o) {
   config.stack.adaptation.mode = *mode;
   // No ground truth on a robot: the path follower runs on the controller's own estimate.
   config.stack.controller.odometry = estimation::OdometrySource::kLegInertial;
+  return config;
+}
+
+// The course segments along x, for the per-segment metrics of summary.json.
+std::vector<experiments::SegmentSpan> CourseSpans(const sim::Scenario& scenario) {
+  std::vector<experiments::SegmentSpan> spans;
+  for (const sim::SegmentInfo& seg : sim::BuildTerrain(scenario).segments) {
+    spans.push_back({seg.name, seg.x_begin, seg.x_end});
+  }
+  return spans;
+}
+
+// The robot stands where a simulated run starts (sim.physics.start_xy, start_yaw): put it there
+// on the course.
+estimation::PoseEstimate StartPose(const experiments::WeaverConfig& config) {
+  estimation::PoseEstimate start;
+  start.p_WB = Vec3(config.sim.physics.start_xy[0], config.sim.physics.start_xy[1],
+                    config.stack.robot.stance.height);
+  start.yaw = config.sim.physics.start_yaw;
+  start.valid = true;
+  return start;
+}
+
+}  // namespace
+
+int RobotCommand(const RobotOptions& o) {
+  const experiments::WeaverConfig config = RobotConfigOf(o);
   const hardware::HardwareConfig hw = hardware::LoadHardwareConfig(o.hardware_config);
   const sim::Scenario scenario = sim::LoadScenario(o.scenario);
 
@@ -100,24 +127,15 @@ int RobotCommand(const RobotOptions& o) {
   hardware::DynamixelRobot robot(devices, hw, config.stack.robot, o.dry_run);
   const model::RobotModel model(config.stack.robot, config.camera);
   // timeseries.csv and summary.json as `weaver run` writes them, from the robot's own view.
-  std::vector<experiments::SegmentSpan> spans;
-  for (const sim::SegmentInfo& seg : sim::BuildTerrain(scenario).segments) {
-    spans.push_back({seg.name, seg.x_begin, seg.x_end});
-  }
-  experiments::EstimatedRunLog log(spans, config.runner.log_rate, model.total_mass());
+  experiments::EstimatedRunLog log(CourseSpans(scenario), config.runner.log_rate,
+                                   model.total_mass());
   experiments::RunSummary summary;
   summary.scenario = scenario.name;
   summary.mode = o.mode;
   summary.message = "did not start";
   stack::Controller controller(config.stack, model);
   controller.SetPath(scenario.waypoints);
-  // The robot stands where a simulated run starts (sim.physics.start_xy, start_yaw): put it
-  // there on the course.
-  estimation::PoseEstimate start;
-  start.p_WB = Vec3(config.sim.physics.start_xy[0], config.sim.physics.start_xy[1],
-                    config.stack.robot.stance.height);
-  start.yaw = config.sim.physics.start_yaw;
-  start.valid = true;
+  const estimation::PoseEstimate start = StartPose(config);
   controller.SetInitialPose(start);
 
   nlohmann::json result;
