@@ -2,7 +2,7 @@
 JOBS ?= $(shell nproc)
 WEAVER := build/release/apps/weaver/weaver
 
-.PHONY: all setup build build-dev demo test test-unit test-sim bench format tidy clean
+.PHONY: all setup build build-dev demo test test-sanitizers test-unit test-sim bench format tidy clean
 
 all: build
 
@@ -21,9 +21,14 @@ build-dev: setup
 demo: build
 	@scripts/demo $(WEAVER)
 
-# The whole suite (unit, simulation and command-line tests) in the warnings-as-errors build.
+# The whole suite (unit, simulation and command-line tests) in the warnings-as-errors build,
+# then the unit tests of the parsers, drivers and math under ASan + UBSan.
 test: build-dev
 	@ctest --preset dev -j $(JOBS)
+	@JOBS=$(JOBS) scripts/test-sanitizers
+
+test-sanitizers: setup
+	@JOBS=$(JOBS) scripts/test-sanitizers
 
 test-unit: build-dev
 	@ctest --preset dev -j $(JOBS) -L unit
