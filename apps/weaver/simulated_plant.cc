@@ -145,6 +145,7 @@ class Plant final : public hardware::RobotPlant {
     j["course_length_m"] = terrain_.length();
     j["path_length_m"] = path_length_;
     j["overload_trips"] = [&] {
+      std::lock_guard lock(mutex_);  // the servo threads still run
       int n = 0;
       for (int k : x_.overload_trips) n += k;
       return n;

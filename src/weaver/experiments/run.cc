@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -72,12 +71,6 @@ std::string DiagnosticsJson(const sim::Diagnostics& d) {
         {"overload_trips", d.overload_trips_by_joint()[static_cast<std::size_t>(i)]}};
   }
   return j.dump(2) + "\n";
-}
-
-// Every output file is written atomically (temporary file + rename): a reader never sees half
-// of one, and a failure names the path (std::runtime_error).
-void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  WriteAtomically(path, text);
 }
 
 adaptation::AdaptationMode ParseModeOrThrow(const std::string& mode) {
@@ -223,7 +216,7 @@ RunSummary StartSummary(const WeaverConfig& config, const RunRequest& request,
   if (!request.out_dir.empty()) {
     const std::filesystem::path out = request.out_dir;
     std::filesystem::create_directories(out);
-    WriteFile(out / "config.yaml", WeaverConfigYaml(config));
+    WriteAtomically(out / "config.yaml", WeaverConfigYaml(config));
   }
   if (!request.frames_dir.empty()) std::filesystem::create_directories(request.frames_dir);
   return summary;
@@ -330,13 +323,15 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   Summarise(robot, terrain, controller, recorder, x_start, path_length, &summary);
   AddPhysics(diagnostics, power_terms, &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
+  // Every output file is written atomically (temporary file + rename): a reader never sees half
+  // of one, and a failure names the path.
   if (!request.out_dir.empty()) {
-    WriteFile(out / "timeseries.csv", recorder.series().ToCsv());
-    WriteFile(out / "summary.json", ToJson(summary));
-    WriteFile(out / "diagnostics.json", DiagnosticsJson(diagnostics));
+    WriteAtomically(out / "timeseries.csv", recorder.series().ToCsv());
+    WriteAtomically(out / "summary.json", ToJson(summary));
+    WriteAtomically(out / "diagnostics.json", DiagnosticsJson(diagnostics));
     recording.SetRun(scenario.name, request.mode, request.seed, summary.approximations);
     recording.SetSignals(recorder.series());
-    WriteFile(out / "recording.json", RecordingToJson(recording.recording()));
+    WriteAtomically(out / "recording.json", RecordingToJson(recording.recording()));
   }
   return summary;
 }

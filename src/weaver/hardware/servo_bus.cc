@@ -269,15 +269,16 @@ void ServoBus::Cycle(double now) {
   if (write_goals_) bus_.SyncWrite(goal->address, goal->size, ids_, goal_bytes_);
   // Servos the controller switched off: one confirmed Torque Enable 0 write each.
   {
+    std::array<std::uint8_t, 64> wanted{};
+    {
+      std::lock_guard lock(mutex_);
+      std::copy_n(torque_off_wanted_.begin(), std::min(servos_.size(), wanted.size()),
+                  wanted.begin());
+    }
     const dynamixel::RegisterInfo* te = FindRegister(m, Reg::kTorqueEnable);
     const std::array<std::uint8_t, 1> off = {0};
-    for (std::size_t i = 0; i < servos_.size(); ++i) {
-      bool wanted = false;
-      {
-        std::lock_guard lock(mutex_);
-        wanted = torque_off_wanted_[i] != 0;
-      }
-      if (!wanted || torque_off_done_[i] || !write_goals_) continue;
+    for (std::size_t i = 0; i < servos_.size() && i < wanted.size(); ++i) {
+      if (!wanted[i] || torque_off_done_[i] || !write_goals_) continue;
       if (bus_.Write(servos_[i].id, te->address, off).result == BusResult::kOk) {
         torque_off_done_[i] = 1;
         std::lock_guard lock(mutex_);

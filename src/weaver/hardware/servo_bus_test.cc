@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "weaver/hardware/emulated_robot.h"
@@ -39,6 +40,14 @@ dynamixel::BusOptions PtyOptions() {
   return o;
 }
 
+// The backend's bus 0 (LeftBus) on the emulator's first chain, cycled at 50 Hz.
+std::unique_ptr<ServoBus> LeftBusOn(EmulatedRobot& emu, const HardwareConfig& hw,
+                                    const model::RobotConfig& robot) {
+  return std::make_unique<ServoBus>(dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud),
+                                    hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
+                                    LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+}
+
 class ServoBusTest : public ::testing::TestWithParam<int> {};
 
 TEST_P(ServoBusTest, CycleReadsEveryServoAndComputesTorqueAsKcTimesCurrent) {
@@ -46,9 +55,8 @@ TEST_P(ServoBusTest, CycleReadsEveryServoAndComputesTorqueAsKcTimesCurrent) {
   hw.bus.protocol = GetParam();
   model::RobotConfig robot;
   EmulatedRobot emu(hw, robot, false);
-  auto port = dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud);
-  ServoBus bus(std::move(port), hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
-               LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+  const auto bus_ptr = LeftBusOn(emu, hw, robot);
+  ServoBus& bus = *bus_ptr;
   EXPECT_TRUE(bus.CheckServos(0, 0).empty());
   ASSERT_TRUE(bus.SetTorque(true));
   std::array<double, kNumJoints> goal{};
@@ -85,9 +93,8 @@ TEST_P(ServoBusTest, MissingAndCorruptRepliesAreCountedPerServo) {
   hw.bus.protocol = GetParam();
   model::RobotConfig robot;
   EmulatedRobot emu(hw, robot, false);
-  auto port = dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud);
-  ServoBus bus(std::move(port), hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
-               LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+  const auto bus_ptr = LeftBusOn(emu, hw, robot);
+  ServoBus& bus = *bus_ptr;
   ServoFaultInjection drop;
   drop.drop_replies = true;
   emu.chain(0).SetFaults(4, drop);
@@ -121,9 +128,8 @@ TEST_P(ServoBusTest, ServoErrorBitsBecomeFlags) {
   hw.bus.protocol = GetParam();
   model::RobotConfig robot;
   EmulatedRobot emu(hw, robot, false);
-  auto port = dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud);
-  ServoBus bus(std::move(port), hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
-               LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+  const auto bus_ptr = LeftBusOn(emu, hw, robot);
+  ServoBus& bus = *bus_ptr;
   ServoFaultInjection hot;
   hot.error_bits = GetParam() == 1 ? std::uint8_t{dynamixel::kV1Overheating}
                                    : std::uint8_t{dynamixel::kHwOverheating};
@@ -143,9 +149,8 @@ TEST_P(ServoBusTest, ATorqueOffCommandReachesThatServoOnly) {
   hw.bus.protocol = GetParam();
   model::RobotConfig robot;
   EmulatedRobot emu(hw, robot, false);
-  auto port = dynamixel::OpenSerialPort(emu.chain(0).device(), hw.bus.baud);
-  ServoBus bus(std::move(port), hw.bus.protocol == 1 ? Protocol::kV1 : Protocol::kV2,
-               LeftBus(hw, robot), 50.0, PtyOptions(), dynamixel::SteadyNow());
+  const auto bus_ptr = LeftBusOn(emu, hw, robot);
+  ServoBus& bus = *bus_ptr;
   ASSERT_TRUE(bus.SetTorque(true));
   ASSERT_EQ(emu.chain(0).num_torque_enabled(), 15);
   std::array<bool, kNumJoints> enable{};
