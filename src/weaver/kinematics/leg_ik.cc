@@ -274,8 +274,8 @@ bool ForceEllipsoidAligner::ReachesAll(const FootOrientation& o) const {
 }
 
 double ForceEllipsoidAligner::Score(const FootOrientation& o) const {
-  const double score = AlignmentScore(leg_, p_LF_, o, g_hat_);
-  return score >= 0.0 && ReachesAll(o) ? score : -1.0;
+  // The extra reach checks are IK only; the score needs a Jacobian and an eigen-decomposition.
+  return ReachesAll(o) ? AlignmentScore(leg_, p_LF_, o, g_hat_) : -1.0;
 }
 
 FootOrientation ForceEllipsoidAligner::Solve(const Vec3& gravity_L) {
