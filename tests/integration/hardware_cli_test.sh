@@ -26,10 +26,15 @@ count_out() { grep -oF -- "$1" "$tmp/out" | wc -l; }
 
 # start_emulator ARGS...: runs `weaver emulate ARGS` in the background, sets $bus0 (and $bus1).
 start_emulator() {
+  # Remove the previous emulator's device list first: the background shell truncates the file
+  # only when it gets the CPU, so a stale list could otherwise be read as this one's.
+  rm -f "$tmp/emu.json"
   "$weaver" emulate --seconds 120 "$@" > "$tmp/emu.json" 2> "$tmp/emu.err" &
   emu_pid=$!
-  for _ in $(seq 100); do [ -s "$tmp/emu.json" ] && break; sleep 0.1; done
-  [ -s "$tmp/emu.json" ] || { cat "$tmp/emu.err"; fail "emulator printed no devices"; }
+  # Wait for the whole line (loading a course into MuJoCo takes seconds on a loaded host).
+  lines() { wc -l < "$tmp/emu.json" 2>/dev/null || echo 0; }
+  for _ in $(seq 300); do [ "$(lines)" -ge 1 ] && break; sleep 0.1; done
+  [ "$(lines)" -ge 1 ] || { cat "$tmp/emu.err"; fail "emulator printed no devices"; }
   bus0=$(sed -n 's/.*"buses":\["\([^"]*\)".*/\1/p' "$tmp/emu.json")
   bus1=$(sed -n 's/.*"buses":\["[^"]*","\([^"]*\)".*/\1/p' "$tmp/emu.json")
   [ -n "$bus0" ] || fail "no bus device in $(cat "$tmp/emu.json")"
