@@ -2,7 +2,7 @@
 JOBS ?= $(shell nproc)
 WEAVER := build/release/apps/weaver/weaver
 
-.PHONY: all setup build build-dev demo test test-sanitizers test-unit test-sim bench format tidy clean
+.PHONY: all setup build build-dev demo test test-sanitizers test-unit test-sim bench fuzz format tidy clean
 
 all: build
 
@@ -35,6 +35,12 @@ test-unit: build-dev
 
 test-sim: build-dev
 	@ctest --preset dev -j $(JOBS) -L 'sim|cli'
+
+# Every libFuzzer harness for FUZZ_SECONDS each, from the seeds in tests/fuzz/corpus (scripts/fuzz;
+# clang). Not part of `make test`; fails if any harness found a crash.
+FUZZ_SECONDS ?= 60
+fuzz:
+	@scripts/fuzz $(FUZZ_SECONDS)
 
 bench: build
 	@build/release/bench/weaver_bench

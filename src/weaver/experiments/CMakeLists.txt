@@ -28,3 +28,19 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(weaver_experiments PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
+# libFuzzer harnesses of the run configuration and of the recording reader (see
+# src/weaver/dynamixel/CMakeLists.txt); each reader is compiled into its harness so that the
+# fuzzer sees its coverage, the rest comes from the module libraries.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR WEAVER_FUZZ)
+  add_executable(config_fuzz fuzz_config.cc ${PROJECT_SOURCE_DIR}/src/weaver/common/config.cc)
+  target_link_libraries(config_fuzz PRIVATE weaver::stack weaver::model yaml-cpp)
+  add_executable(recording_fuzz fuzz_recording.cc recording.cc timeseries.cc)
+  target_link_libraries(recording_fuzz PRIVATE weaver::sim weaver::stack
+                                               nlohmann_json::nlohmann_json)
+  foreach(_fuzz config_fuzz recording_fuzz)
+    target_include_directories(${_fuzz} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_options(${_fuzz} PRIVATE ${WEAVER_WARNINGS} -fsanitize=fuzzer,address,undefined)
+    target_link_options(${_fuzz} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+endif()

@@ -19,3 +19,15 @@ if(SIM_SOURCES)
     DEPS weaver::sim weaver::kinematics mujoco::mujoco
     LABELS sim)
 endif()
+
+# libFuzzer harness of the scenario reader (see src/weaver/dynamixel/CMakeLists.txt); the reader
+# and the config helpers it uses are compiled into it so that the fuzzer sees their coverage.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR WEAVER_FUZZ)
+  add_executable(scenario_fuzz fuzz_scenario.cc scenario.cc
+                               ${PROJECT_SOURCE_DIR}/src/weaver/common/config.cc
+                               ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cc)
+  target_include_directories(scenario_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(scenario_fuzz PRIVATE weaver::stack yaml-cpp)  # stack: fault kinds
+  target_compile_options(scenario_fuzz PRIVATE ${WEAVER_WARNINGS} -fsanitize=fuzzer,address,undefined)
+  target_link_options(scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -1,0 +1,2 @@
+robot: [unclosed
+  - {a: 1
