@@ -211,8 +211,9 @@ ConfigReader ConfigReader::Child(const char* key) {
 
 void ConfigReader::FinishSection() {
   for (const auto& entry : state_->node) {
-    const std::string key = entry.first.as<std::string>();
-    if (state_->visited.count(key) == 0) {
+    // A key that is not a scalar ({a: 1}: 2, or an empty key) can name no field.
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : Show(entry.first);
+    if (!entry.first.IsScalar() || state_->visited.count(key) == 0) {
       state_->problems->push_back(Join(state_->path, key) + ": unknown key (value " +
                                   Show(entry.second) + ")");
     }
@@ -419,7 +420,15 @@ std::string ApplyConfigOverrides(const std::string& yaml_text,
                                  const std::vector<std::string>& overrides,
                                  const std::string& source) {
   if (overrides.empty()) return yaml_text;
-  YAML::Node root = YAML::Load(yaml_text);
+  // Text that is not a YAML mapping has nothing to apply overrides to: it goes back unchanged
+  // for the strict load that follows to report, naming the file as it does without overrides.
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception&) {
+    return yaml_text;
+  }
+  if (!root.IsMap()) return yaml_text;
   std::vector<std::string> problems;
   for (const std::string& o : overrides) {
     const std::size_t eq = o.find('=');

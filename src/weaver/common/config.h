@@ -219,7 +219,8 @@ T LoadConfigFile(const std::string& path) {
 /// the YAML text of a complete config and returns the new text. The key path must name an
 /// existing value (not a section); the value is read as YAML (a number, a word, or a flow list
 /// "[1, 2]"). Throws ConfigError with source `source` listing every unknown key or malformed
-/// override; the value itself is checked when the text is loaded (LoadConfigText).
+/// override; the value itself is checked when the text is loaded (LoadConfigText). Text that is
+/// not a YAML mapping comes back unchanged, for that load to report.
 std::string ApplyConfigOverrides(const std::string& yaml_text,
                                  const std::vector<std::string>& overrides,
                                  const std::string& source);

@@ -187,6 +187,17 @@ TEST(ConfigTest, ErrorMessagesStayReadable) {
   EXPECT_EQ(NotTextReason("gain: 0.25 # \xc3\xa9t\xc3\xa9\n"), "");  // UTF-8 is text
 }
 
+// Found by the config fuzzer (issue 14 item 5, tests/fuzz/regressions/config): a key that is
+// not a scalar threw yaml-cpp's bad conversion instead of a ConfigError.
+TEST(ConfigTest, KeyThatIsNotAScalarIsAnUnknownKey) {
+  const std::string msg = ErrorOf(Replace(kGood, "inner:\n", "inner:\n  ? {x: 1}\n  : 2\n"));
+  EXPECT_NE(msg.find("inner.{x: 1}: unknown key (value '2')"), std::string::npos) << msg;
+  EXPECT_NE(ErrorOf(std::string(kGood) + "{}: [1]\n").find("{}: unknown key (value [1])"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kGood) + ": 3\n").find("null: unknown key (value '3')"),
+            std::string::npos);
+}
+
 TEST(ConfigTest, MissingFileIsAConfigError) {
   try {
     LoadConfigFile<Outer>("/nonexistent/weaver.yaml");
@@ -211,6 +222,18 @@ TEST(ConfigOverrideTest, ReplacesExistingValuesOnly) {
   EXPECT_NE(out.find("name: slow"), std::string::npos);
   EXPECT_NE(out.find("3"), std::string::npos);
   EXPECT_EQ(ApplyConfigOverrides(text, {}, "--set"), text);
+}
+
+// Found by the config fuzzer: overrides on a file that is not YAML threw yaml-cpp's parser
+// exception (`weaver run --config bad.yaml --set ...` exited 1 with "yaml-cpp: error");
+// now the text comes back unchanged and its load reports it with the file's name.
+TEST(ConfigOverrideTest, TextThatIsNotAMappingIsLeftToTheLoad) {
+  for (const std::string text : {"count: [1,\n", "- 1\n", "just words"}) {
+    EXPECT_EQ(ApplyConfigOverrides(text, {"count=2"}, "--set"), text);
+  }
+  EXPECT_NE(ErrorOf(ApplyConfigOverrides("count: [1,\n", {"count=2"}, "--set"))
+                .find("test.yaml: YAML syntax error at line"),
+            std::string::npos);
 }
 
 TEST(ConfigOverrideTest, UnknownKeysSectionsAndSyntaxAreErrorsNamingThem) {
