@@ -123,8 +123,9 @@ class MapReader {
   /// Records every key that was never asked for.
   void Finish() {
     for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      if (visited_.count(key) == 0) {
+      // A key that is not a scalar ({a: 1}: 2, or an empty key) can name no field.
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : Show(entry.first);
+      if (!entry.first.IsScalar() || visited_.count(key) == 0) {
         problems_->push_back(Key(key) + ": unknown key (value " + Show(entry.second) + ")");
       }
     }

@@ -125,6 +125,17 @@ TEST(Scenario, UnknownKeyNamesPathAndValue) {
   EXPECT_NE(msg.find("segments[2].colour: unknown key (value 'red')"), std::string::npos) << msg;
 }
 
+// Found by the scenario fuzzer (issue 14 item 5, tests/fuzz/regressions/scenario): a key that
+// is not a scalar threw yaml-cpp's bad conversion instead of a ConfigError.
+TEST(Scenario, KeyThatIsNotAScalarIsAnUnknownKey) {
+  const std::string msg =
+      ErrorOf(Replace(kGood, "block_size: 0.2", "block_size: 0.2, {surface: wood}: 1"));
+  EXPECT_NE(msg.find("segments[2].{surface: wood}: unknown key (value '1')"), std::string::npos)
+      << msg;
+  EXPECT_NE(ErrorOf(std::string(kGood) + "[a, b]: c\n").find("[a, b]: unknown key (value 'c')"),
+            std::string::npos);
+}
+
 TEST(Scenario, MissingKeyNamed) {
   const std::string msg = ErrorOf(Replace(kGood, ", max_height: 0.05", ""));
   EXPECT_NE(msg.find("segments[3].max_height: missing key"), std::string::npos) << msg;
