@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <utility>
 
 #include "weaver/model/leg_id.h"
 #include "weaver/perception/exteroceptive.h"
@@ -40,11 +41,28 @@ json Block(const std::vector<T>& values, const std::vector<std::size_t>& shape) 
               {"b64", EncodeBase64(values.data(), values.size() * sizeof(T))}};
 }
 
+/// Whether `v` is written as an integer that T holds (nlohmann's get<T> casts any number: a
+/// fraction is cut, a float beyond T's range is undefined behaviour).
+template <class T>
+bool FitsInteger(const json& v) {
+  if (v.is_number_unsigned()) return std::in_range<T>(v.get<std::uint64_t>());
+  if (v.is_number_integer()) return std::in_range<T>(v.get<std::int64_t>());
+  return false;
+}
+
 /// Reads a value of `j` at `key`, naming the key path when it is absent or of the wrong type.
 template <class T>
 T Get(const json& j, const std::string& key, const std::string& path) {
   if (!j.is_object() || !j.contains(key)) {
     throw std::runtime_error("recording: missing key '" + path + key + "'");
+  }
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (j.at(key).is_number() && !FitsInteger<T>(j.at(key))) {
+      throw std::runtime_error("recording: key '" + path + key + "' is not an integer in [" +
+                               std::to_string(std::numeric_limits<T>::min()) + ", " +
+                               std::to_string(std::numeric_limits<T>::max()) + "] (" +
+                               j.at(key).dump().substr(0, 40) + ")");
+    }
   }
   try {
     return j.at(key).get<T>();
@@ -82,8 +100,13 @@ std::vector<T> ReadBlock(const json& j, const std::string& key, const std::strin
   }
   std::vector<T> out(bytes.size() / sizeof(T));
   if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
+  const json& shape = Sub(b, "shape", where + ".");
+  if (!shape.is_array() || !std::all_of(shape.begin(), shape.end(), FitsInteger<std::size_t>)) {
+    throw std::runtime_error("recording: key '" + where + ".shape' is not a list of sizes (" +
+                             shape.dump().substr(0, 40) + ")");
+  }
   std::size_t n = 1;
-  for (std::size_t s : Get<std::vector<std::size_t>>(b, "shape", where + ".")) n *= s;
+  for (const json& s : shape) n *= s.get<std::size_t>();
   if (n != out.size() || (expected != std::string::npos && out.size() != expected)) {
     throw std::runtime_error("recording: block '" + where + "' holds " +
                              std::to_string(out.size()) + " values, expected " +
@@ -255,9 +278,11 @@ sim::Terrain TerrainFromJson(const json& j) {
                        Get<double>(g, "drag", gp)});
   }
   for (const json& w : Sub(j, "waypoints", p)) {
-    const auto xy = w.get<std::vector<double>>();
-    if (xy.size() != 2) throw std::runtime_error("recording: 'terrain.waypoints[]' needs [x, y]");
-    t.waypoints.emplace_back(xy[0], xy[1]);
+    if (!w.is_array() || w.size() != 2 || !w[0].is_number() || !w[1].is_number()) {
+      throw std::runtime_error("recording: 'terrain.waypoints[]' needs [x, y], got " +
+                               w.dump().substr(0, 40));
+    }
+    t.waypoints.emplace_back(w[0].get<double>(), w[1].get<double>());
   }
   return t;
 }
@@ -422,7 +447,8 @@ Recording RecordingFromJson(const std::string& text) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double (1e400)
     throw std::runtime_error(std::string("recording: not JSON: ") + e.what());
   }
   if (Get<std::string>(j, "format", "") != kRecordingFormat) {
@@ -459,7 +485,12 @@ Recording RecordingFromJson(const std::string& text) {
   }
   const json& p = Sub(j, "patches", "");
   const auto np = Get<std::size_t>(p, "count", "patches.");
-  const auto pv = ReadBlock<float>(p, "data", "patches.", np * 8);
+  const auto pv = ReadBlock<float>(p, "data", "patches.");
+  // Eight values a patch, compared by division: a count of 2^61 times 8 wraps to 0.
+  if (pv.size() % 8 != 0 || pv.size() / 8 != np) {
+    throw std::runtime_error("recording: block 'patches.data' holds " + std::to_string(pv.size()) +
+                             " values, not 8 for each of 'patches.count' " + std::to_string(np));
+  }
   for (std::size_t i = 0; i < np; ++i) {
     const float* v = pv.data() + 8 * i;
     r.patches.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]});
@@ -467,6 +498,11 @@ Recording RecordingFromJson(const std::string& text) {
   const json& s = Sub(j, "signals", "");
   const auto names = Get<std::vector<std::string>>(s, "names", "signals.");
   const auto rows = Get<std::size_t>(s, "count", "signals.");
+  // Without columns nothing bounds the rows by the data.
+  if (names.empty() && rows != 0) {
+    throw std::runtime_error("recording: key 'signals.count' is " + std::to_string(rows) +
+                             " but 'signals.names' is empty");
+  }
   std::vector<std::vector<float>> cols;
   for (const std::string& name : names) {
     cols.push_back(ReadBlock<float>(Sub(s, "columns", "signals."), name, "signals.columns.", rows));

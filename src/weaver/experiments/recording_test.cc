@@ -88,6 +88,17 @@ TEST(Base64Test, RejectsBadInputWithItsPosition) {
   }
 }
 
+// Found by the recording fuzzer (issue 14 item 5, tests/fuzz/regressions/recording): a number
+// beyond double escaped as nlohmann's out_of_range instead of the promised runtime_error.
+TEST(RecordingTest, NumberBeyondDoubleIsNotJson) {
+  try {
+    RecordingFromJson(R"({"format": "weaver-recording", "version": 1e4007})");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("recording: not JSON"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RecordingTest, RoundTripsEveryField) {
   const Recording in = MakeRecording();
   const Recording out = RecordingFromJson(RecordingToJson(in));
@@ -197,6 +208,49 @@ TEST(RecordingTest, BadInputNamesTheKey) {
   nlohmann::json dtype = j;
   dtype["frames"]["contacts"]["dtype"] = "f32";
   EXPECT_NE(ReadError(dtype.dump()).find("dtype 'f32', expected 'u8'"), std::string::npos);
+}
+
+// Found by the recording fuzzer: an integer key holding a float beyond int (1.8e21) was cast
+// with undefined behaviour; a negative count or size wrapped to a huge one.
+TEST(RecordingTest, IntegerKeysHoldIntegersThatFit) {
+  const nlohmann::json good = nlohmann::json::parse(RecordingToJson(MakeRecording()));
+  nlohmann::json doc = good;
+  doc["seed"] = 1.8e21;
+  EXPECT_NE(ReadError(doc.dump()).find("key 'seed' is not an integer in [-2147483648, 2147483647]"),
+            std::string::npos);
+  doc = good;
+  doc["frames"]["count"] = -1;
+  EXPECT_NE(ReadError(doc.dump()).find("key 'frames.count' is not an integer"), std::string::npos);
+  doc = good;
+  doc["model"]["nq"] = 2.5;
+  EXPECT_NE(ReadError(doc.dump()).find("key 'model.nq' is not an integer"), std::string::npos);
+  doc = good;
+  doc["frames"]["t"]["shape"] = {-5.0};
+  EXPECT_NE(ReadError(doc.dump()).find("key 'frames.t.shape' is not a list of sizes"),
+            std::string::npos);
+}
+
+// Seen reading the reader for its fuzzer, reproduced with the harness (inputs in
+// tests/fuzz/regressions/recording): a patch count of 2^61 + 1 times 8 values wrapped to the 8
+// values present and the reader read past them (ASan: heap-buffer-overflow); a signal count
+// with no columns appended rows without end; a waypoint that is not a pair threw nlohmann's
+// type_error.
+TEST(RecordingTest, CountsAndWaypointsAreChecked) {
+  const nlohmann::json good = nlohmann::json::parse(RecordingToJson(MakeRecording()));
+  nlohmann::json doc = good;
+  doc["patches"]["count"] = (std::uint64_t{1} << 61) + 1;
+  EXPECT_NE(ReadError(doc.dump()).find("block 'patches.data' holds 8 values, not 8 for each of"),
+            std::string::npos);
+  doc = good;
+  doc["signals"]["names"] = nlohmann::json::array();
+  doc["signals"]["count"] = 1000000000000;
+  EXPECT_NE(ReadError(doc.dump())
+                .find("key 'signals.count' is 1000000000000 but 'signals.names' is empty"),
+            std::string::npos);
+  doc = good;
+  doc["terrain"]["waypoints"] = {5, {0, 1}};
+  EXPECT_NE(ReadError(doc.dump()).find("'terrain.waypoints[]' needs [x, y], got 5"),
+            std::string::npos);
 }
 
 }  // namespace
