@@ -53,6 +53,27 @@ const char* PathStatusName(PathStatus status) {
   return "unknown";
 }
 
+std::vector<Vec2> LapWaypoints(const std::vector<Vec2>& waypoints_W, int laps) {
+  if (laps < 1) {
+    throw std::invalid_argument("LapWaypoints: laps " + std::to_string(laps) + " must be >= 1");
+  }
+  if (waypoints_W.size() < 2) {
+    throw std::invalid_argument("LapWaypoints: " + std::to_string(waypoints_W.size()) +
+                                " waypoints, need at least 2");
+  }
+  std::vector<Vec2> path = waypoints_W;
+  const auto n = static_cast<std::ptrdiff_t>(waypoints_W.size());
+  for (int lap = 2; lap <= laps; ++lap) {
+    // Each pass starts at the turning point the previous one ended on, so it is left out.
+    if (lap % 2 == 0) {
+      path.insert(path.end(), waypoints_W.rbegin() + 1, waypoints_W.rend());
+    } else {
+      path.insert(path.end(), waypoints_W.begin() + 1, waypoints_W.begin() + n);
+    }
+  }
+  return path;
+}
+
 PathFollower::PathFollower(const PathFollowerConfig& config) : config_(config) {}
 
 void PathFollower::SetPath(const std::vector<Vec2>& waypoints_W) {

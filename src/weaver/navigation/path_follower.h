@@ -116,6 +116,13 @@ struct PathCommand {
 /// Name of a PathStatus ("tracking", "off-path", "finished", "no-path", "invalid-pose").
 const char* PathStatusName(PathStatus status);
 
+/// The waypoints of `laps` passes along a course, turning round at each end: pass 1 is
+/// p_0..p_N, pass 2 p_{N-1}..p_0, pass 3 p_1..p_N, ... (no waypoint repeated back to back, so
+/// the follower turns on the spot at each end, see gate_vx_by_heading). An odd number of laps
+/// ends at p_N, an even number back at p_0. Setup-time: throws std::invalid_argument for
+/// laps < 1 or fewer than 2 waypoints, quoting the value.
+std::vector<Vec2> LapWaypoints(const std::vector<Vec2>& waypoints_W, int laps);
+
 /// Follows a polyline of waypoints in W (see the file comment for the equations).
 class PathFollower {
  public:

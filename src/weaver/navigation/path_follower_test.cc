@@ -254,5 +254,28 @@ TEST(PathFollowerConfigTest, PrintsAndLoadsBackAndChecksGoalTolerance) {
   }
 }
 
+TEST(LapWaypointsTest, TurnsRoundAtEachEndWithoutRepeatingAWaypoint) {
+  const std::vector<Vec2> course = {{0.0, 0.0}, {1.0, 0.0}, {2.0, 1.0}};
+  EXPECT_EQ(LapWaypoints(course, 1), course);
+  const std::vector<Vec2> three = LapWaypoints(course, 3);
+  const std::vector<Vec2> expected = {{0.0, 0.0}, {1.0, 0.0}, {2.0, 1.0}, {1.0, 0.0},
+                                      {0.0, 0.0}, {1.0, 0.0}, {2.0, 1.0}};
+  EXPECT_EQ(three, expected);
+  // An even number of laps ends back at the start; the follower accepts the path.
+  EXPECT_EQ(LapWaypoints(course, 4).back(), course.front());
+  PathFollower follower;
+  EXPECT_NO_THROW(follower.SetPath(LapWaypoints({{0.0, 0.0}, {9.2, 0.0}}, 5)));
+}
+
+TEST(LapWaypointsTest, RejectsBadInputQuotingIt) {
+  try {
+    LapWaypoints({{0.0, 0.0}, {1.0, 0.0}}, 0);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("laps 0"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LapWaypoints({{0.0, 0.0}}, 2), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace weaver::navigation
