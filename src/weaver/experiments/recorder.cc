@@ -103,7 +103,12 @@ AlignmentSummary AlignmentOf(const stack::Controller& controller) {
   return a;
 }
 
-Recorder::Recorder() : series_(ColumnNames()), row_(kNumColumns, 0.0) {}
+Recorder::Recorder(const RecorderOptions& options)
+    : series_(ColumnNames()), row_(kNumColumns, 0.0), halver_(options.max_rows) {
+  if (!options.csv_path.empty()) {
+    csv_ = std::make_unique<CsvStreamWriter>(options.csv_path, series_.names());
+  }
+}
 
 void Recorder::Record(const TickView& view, bool walking) {
   MetricSample sample;
@@ -111,8 +116,17 @@ void Recorder::Record(const TickView& view, bool walking) {
     row_[i] = kColumns[i].get(view);
     if (kColumns[i].metric != nullptr) sample.*(kColumns[i].metric) = row_[i];
   }
-  series_.Append(row_);
+  if (csv_) csv_->Append(row_);
+  // The in-memory copy (viewer signals) keeps a bounded number of evenly spaced rows.
+  if (halver_.Offer()) {
+    series_.Append(row_);
+    if (halver_.Full(series_.rows())) series_.DropOddRows();
+  }
   if (walking) samples_.push_back(sample);
+}
+
+void Recorder::Finish() {
+  if (csv_) csv_->Finish();
 }
 
 }  // namespace weaver::experiments

@@ -3,6 +3,8 @@
 /// timeseries.csv and the metric samples of (23)-(24), so the two can never drift apart.
 
 #include <array>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -62,15 +64,30 @@ std::vector<std::pair<std::string, long>> FaultList(const stack::ControllerFault
 /// summary.json's "alignment" from the controller's configuration and counters.
 AlignmentSummary AlignmentOf(const stack::Controller& controller);
 
+/// Where a Recorder's rows go (soak, issue 14 item 7: memory flat over a long run).
+struct RecorderOptions {
+  /// When set, every row is streamed to this CSV file as it is recorded (CsvStreamWriter:
+  /// `.NAME.partial` until Finish), so the whole series never has to stay in memory.
+  std::filesystem::path csv_path;
+  /// Rows kept in memory for series(): 0 keeps every row; otherwise at most this many, the
+  /// in-memory rate halving whenever it is reached (RateHalver).
+  std::size_t max_rows = 0;
+};
+
 /// Collects rows at the log rate and metric samples while walking.
 class Recorder {
  public:
-  /// An empty recording with the table's header.
-  Recorder();
+  /// An empty recording with the table's header; opens options.csv_path's partial file (throws
+  /// std::runtime_error naming it when it cannot).
+  explicit Recorder(const RecorderOptions& options = {});
   /// Appends one row; while `walking`, also one MetricSample from the same values.
   void Record(const TickView& view, bool walking);
-  /// The rows so far.
+  /// Completes the streamed CSV file (renames it to csv_path); nothing without one.
+  void Finish();
+  /// The rows kept in memory: all of them, or every series_stride()-th with max_rows.
   const Timeseries& series() const { return series_; }
+  /// Recorded rows per row of series() (1 unless max_rows was reached).
+  std::size_t series_stride() const { return halver_.stride(); }
   /// The samples so far (walking ticks only).
   const std::vector<MetricSample>& samples() const { return samples_; }
 
@@ -78,6 +95,8 @@ class Recorder {
   Timeseries series_;
   std::vector<MetricSample> samples_;
   std::vector<double> row_;
+  RateHalver halver_;
+  std::unique_ptr<CsvStreamWriter> csv_;
 };
 
 }  // namespace weaver::experiments

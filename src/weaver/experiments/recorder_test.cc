@@ -1,9 +1,14 @@
 #include "weaver/experiments/recorder.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <set>
+
+#include "weaver/experiments/text_file.h"
 
 namespace weaver::experiments {
 namespace {
@@ -115,6 +120,101 @@ TEST(RecorderTest, FaultMapFollowsTheFieldList) {
   EXPECT_EQ(list[13], (std::pair<std::string, long>{"stereo_invalid", 2}));
   std::set<std::string> names;
   for (const auto& [name, value] : list) EXPECT_TRUE(names.insert(name).second) << name;
+}
+
+// A view whose every column reads something finite; t and x vary with the row.
+struct ViewFixture {
+  stack::Measurements m;
+  stack::ControllerData c;
+  perception::ExteroceptiveResult frame;
+  TickView At(int row) {
+    TickView v;
+    v.t = 0.05 * row;
+    v.X_WB.translation() = Vec3(0.01 * row, 0.0, 0.2);
+    v.power = 40.0 + row % 7;
+    v.m = &m;
+    v.c = &c;
+    v.frame = &frame;
+    return v;
+  }
+};
+
+TEST(RateHalverTest, KeepsABoundedEvenlySpacedGridOfTheOfferedRows) {
+  RateHalver halver(16);
+  std::vector<int> kept;
+  for (int i = 0; i < 1000; ++i) {
+    if (!halver.Offer()) continue;
+    kept.push_back(i);
+    if (halver.Full(kept.size())) DropOddRows(&kept, 1);
+    ASSERT_LT(kept.size(), 16u);  // never holds max_rows once a row has been appended
+  }
+  // 1000 rows into at most 16: the 16th row at stride 64 (row 960) halved it to stride 128,
+  // which keeps 0, 128, ..., 896.
+  EXPECT_EQ(halver.stride(), 128u);
+  ASSERT_EQ(kept.size(), 8u);
+  for (std::size_t k = 0; k < kept.size(); ++k) EXPECT_EQ(kept[k], static_cast<int>(128 * k));
+  // Unbounded keeps everything; an odd bound rounds down to an even one.
+  RateHalver all;
+  for (int i = 0; i < 100; ++i) EXPECT_TRUE(all.Offer());
+  EXPECT_FALSE(all.Full(100));
+  EXPECT_EQ(RateHalver(7).max_rows(), 6u);
+}
+
+TEST(RateHalverTest, DropOddRowsKeepsWholeRows) {
+  std::vector<float> block = {0, 0, 1, 1, 2, 2, 3, 3, 4, 4};
+  DropOddRows(&block, 2);
+  EXPECT_EQ(block, (std::vector<float>{0, 0, 2, 2, 4, 4}));
+  Timeseries ts({"t", "x"});
+  for (int i = 0; i < 5; ++i) ts.Append({1.0 * i, -1.0 * i});
+  ts.DropOddRows();
+  EXPECT_EQ(ts.Column("t"), (std::vector<double>{0, 2, 4}));
+  EXPECT_EQ(ts.Column("x"), (std::vector<double>{0, -2, -4}));
+}
+
+TEST(RecorderTest, StreamsEveryRowToTheCsvAndKeepsABoundedSeriesInMemory) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("weaver_recorder_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path csv = dir / "timeseries.csv";
+  ViewFixture fixture;
+  constexpr int kRows = 1000;  // 50 s at the 20 Hz log rate
+  Recorder bounded({csv, 64});
+  Recorder whole;  // the old way: every row in memory, written at the end
+  for (int i = 0; i < kRows; ++i) {
+    bounded.Record(fixture.At(i), true);
+    whole.Record(fixture.At(i), true);
+  }
+  // Until Finish only the hidden partial file exists: a reader never sees half a CSV.
+  EXPECT_FALSE(std::filesystem::exists(csv));
+  EXPECT_TRUE(std::filesystem::exists(dir / ".timeseries.csv.partial"));
+  bounded.Finish();
+  EXPECT_FALSE(std::filesystem::exists(dir / ".timeseries.csv.partial"));
+  // The streamed file is byte for byte what the whole series wrote at the end.
+  EXPECT_EQ(ReadText(csv), whole.series().ToCsv());
+  EXPECT_EQ(Timeseries::FromCsv(ReadText(csv)).rows(), static_cast<std::size_t>(kRows));
+  // Memory: at most 64 rows, evenly spaced from the start, whatever the length of the run.
+  const std::vector<double>& t = bounded.series().Column("t");
+  ASSERT_LE(t.size(), 64u);
+  ASSERT_GE(t.size(), 32u);
+  EXPECT_EQ(bounded.series_stride(), 16u);
+  constexpr double kTol = 1e-12;  // sums of 0.05 steps, exact to rounding
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    EXPECT_NEAR(t[k], 0.05 * 16.0 * static_cast<double>(k), kTol);
+  }
+  // The metric samples (23)-(24) still see every walking row.
+  EXPECT_EQ(bounded.samples().size(), static_cast<std::size_t>(kRows));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RecorderTest, AStreamToAnUnwritablePlaceNamesIt) {
+  try {
+    Recorder r({"/nonexistent-dir/for/weaver/timeseries.csv", 0});
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/for/weaver/.timeseries.csv.partial"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

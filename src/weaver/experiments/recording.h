@@ -30,6 +30,10 @@ inline constexpr const char* kRecordingFormat = "weaver-recording";
 inline constexpr int kRecordingVersion = 1;
 /// Body frames per second of the recordings `weaver run` writes [Hz].
 inline constexpr double kRecordingFrameRate = 30.0;
+/// How long a recording of `weaver run` keeps its full frame rate [s]: a longer run halves the
+/// rate of the whole recording each time it fills this many frames (RateHalver), so memory and
+/// file size stay bounded however long it walks (docs/recording.md "Long runs").
+inline constexpr double kRecordingFullRateWindow_s = 600.0;
 /// Values per body per frame in Recording::body_poses: x, y, z [m], qw, qx, qy, qz.
 inline constexpr int kPoseFloats = 7;
 
@@ -97,9 +101,11 @@ std::vector<std::uint8_t> DecodeBase64(const std::string& text);
 class RunRecorder {
  public:
   /// Describes the world's model and copies the course and the camera's image size.
-  /// `frame_rate` [Hz] in [1, 1000].
+  /// `frame_rate` [Hz] in [1, 1000]. `max_frames`: 0 keeps every frame and patch; otherwise at
+  /// most this many of each, the frame rate (Recording::frame_rate) and the share of patches
+  /// kept halving whenever it is reached (RateHalver).
   RunRecorder(const sim::World& world, const sim::Terrain& terrain, const sim::CameraConfig& camera,
-              double frame_rate);
+              double frame_rate, std::size_t max_frames = 0);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
@@ -117,8 +123,13 @@ class RunRecorder {
   const Recording& recording() const { return recording_; }
 
  private:
+  void DropOddFrames();
+
   Recording recording_;
   sim::BodyPoseSampler poses_;
+  RateHalver frames_;
+  RateHalver patches_;
+  double base_rate_ = 30.0;  ///< [Hz]
   double next_frame_ = 0.0;
   double last_patch_stamp_ = -1.0;
 };
