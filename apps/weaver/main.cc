@@ -48,6 +48,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--max-time", run.max_time_s, "simulated time limit [s] (0: automatic)");
   run_cmd->add_flag("!--no-progress", run.progress, "no progress line on stderr");
   run_cmd->add_option("--frames", run.frames_dir, "save every left camera image here (PNG)");
+  run_cmd
+      ->add_option("--laps", run.laps,
+                   "walk the course this many times, turning round at each end (soak)")
+      ->check(CLI::Range(1, 1000000));
+  run_cmd->add_option("--health-log", run.health_log,
+                      "write process memory and tick times per simulated minute here (JSON lines)");
   run_cmd->add_option("--set", run.overrides,
                       "override one config value, key.path=value (repeatable, strict)");
   // Viewer options (issue 15).

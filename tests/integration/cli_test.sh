@@ -170,6 +170,8 @@ PY
       [ "$rows" -gt 10 ] || fail "SIG$sig: timeseries has $rows lines"
       [ -s "$tmp/$sig/recording.json" ] || fail "SIG$sig: no recording"
       ls "$tmp/$sig" | grep -q '\.tmp$' && fail "SIG$sig: a temporary file was left"
+      # timeseries.csv is streamed to a hidden partial file while the run logs (issue 14 item 7).
+      ls -a "$tmp/$sig" | grep -q '\.partial$' && fail "SIG$sig: a partial file was left"
     done
     # An output directory that cannot be made: exit 1 naming the path, before any simulation.
     touch "$tmp/file"

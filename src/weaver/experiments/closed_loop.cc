@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 namespace weaver::experiments {
 
@@ -47,6 +51,10 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
     if (options.time_ticks && result.tick_us.size() < result.tick_us.capacity()) {
       result.tick_us.push_back(Micros(t0, t1));
     }
+    std::vector<double>* window = options.tick_window;
+    if (window != nullptr && window->size() < window->capacity()) {
+      window->push_back(Micros(t0, t1));
+    }
     if (status == stack::ControllerStatus::kRejected) ++result.rejected_ticks;
     robot.Write(controller.commands());
     ++result.ticks;
@@ -76,6 +84,69 @@ double Percentile(std::vector<double> samples, double p) {
       std::ceil(std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(samples.size()));
   const auto i = static_cast<std::size_t>(std::max(1.0, rank)) - 1;
   return samples[std::min(i, samples.size() - 1)];
+}
+
+ProcessMemory ParseProcessStatus(const std::string& status_text) {
+  ProcessMemory m;
+  std::istringstream in(status_text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto value_mb = [&line](std::size_t key_length) {
+      return std::strtod(line.c_str() + key_length, nullptr) / 1024.0;  // kB -> MB
+    };
+    if (line.rfind("VmRSS:", 0) == 0) m.rss_mb = value_mb(6);
+    if (line.rfind("VmHWM:", 0) == 0) m.peak_rss_mb = value_mb(6);
+  }
+  return m;
+}
+
+ProcessMemory ReadProcessMemory() {
+  std::ifstream in("/proc/self/status");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseProcessStatus(text.str());
+}
+
+LoopHealthLog::LoopHealthLog(const std::string& path, double period_s, double control_period_s)
+    : period_s_(period_s), next_t_(period_s), start_(Clock::now()) {
+  if (!(period_s > 0.0) || !(control_period_s > 0.0)) {
+    throw std::invalid_argument("LoopHealthLog: period " + std::to_string(period_s) +
+                                " s and control period " + std::to_string(control_period_s) +
+                                " s must be > 0");
+  }
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error("cannot write " + path);
+  // Room for one window of ticks and a margin (a window may end a few ticks late).
+  ticks_us_.reserve(static_cast<std::size_t>(std::ceil(period_s / control_period_s)) + 16);
+}
+
+LoopHealthLog::~LoopHealthLog() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void LoopHealthLog::Tick(double t) {
+  if (t + 1e-9 < next_t_) return;
+  while (next_t_ <= t + 1e-9) next_t_ += period_s_;
+  Write(t);
+}
+
+void LoopHealthLog::Finish(double t) {
+  if (!ticks_us_.empty()) Write(t);
+}
+
+void LoopHealthLog::Write(double t) {
+  const ProcessMemory mem = ReadProcessMemory();
+  const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
+  const double max_us =
+      ticks_us_.empty() ? 0.0 : *std::max_element(ticks_us_.begin(), ticks_us_.end());
+  std::fprintf(file_,
+               "{\"t\": %.3f, \"wall_s\": %.3f, \"rss_mb\": %.2f, \"peak_rss_mb\": %.2f, "
+               "\"ticks\": %zu, \"tick_p50_us\": %.2f, \"tick_p99_us\": %.2f, "
+               "\"tick_max_us\": %.2f}\n",
+               t, wall, mem.rss_mb, mem.peak_rss_mb, ticks_us_.size(), Percentile(ticks_us_, 50),
+               Percentile(ticks_us_, 99), max_us);
+  std::fflush(file_);
+  ticks_us_.clear();
 }
 
 }  // namespace weaver::experiments

@@ -8,8 +8,11 @@
 ///             robot.Write(controller.commands()) -> observer
 ///   robot.Stop()
 
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "weaver/stack/controller.h"
@@ -32,6 +35,9 @@ struct LoopOptions {
   /// controller); the samples are reserved up front for this many ticks.
   bool time_ticks = false;
   std::size_t reserve_ticks = 0;  ///< capacity of tick_us (no allocation inside the loop)
+  /// When set, the wall time of every Update [us] is also appended here while it has spare
+  /// capacity: the caller reserves it and empties it window by window (LoopHealthLog).
+  std::vector<double>* tick_window = nullptr;
 };
 
 /// What the loop measured.
@@ -58,5 +64,48 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
 
 /// p-th percentile (0..100, nearest rank) of `samples` (copied); 0 for none.
 double Percentile(std::vector<double> samples, double p);
+
+/// Resident memory of this process (Linux /proc/self/status; zeros where it cannot be read).
+struct ProcessMemory {
+  double rss_mb = 0.0;       ///< VmRSS: resident now [MB = 2^20 bytes]
+  double peak_rss_mb = 0.0;  ///< VmHWM: the highest resident so far [MB]
+};
+/// Reads ProcessMemory now.
+ProcessMemory ReadProcessMemory();
+/// Parses the VmRSS and VmHWM lines of a /proc/PID/status text (kB) into MB.
+ProcessMemory ParseProcessStatus(const std::string& status_text);
+
+/// A long run's health, window by window of robot time (`weaver run --health-log`,
+/// scripts/soak): one JSON line per window, written and flushed when the window ends,
+///   {"t": robot clock at its end [s], "wall_s": since the log opened [s], "rss_mb",
+///    "peak_rss_mb", "ticks": ticks timed in it, "tick_p50_us", "tick_p99_us", "tick_max_us"}
+/// The tick times come from LoopOptions::tick_window; the window's buffer is reserved here for
+/// one window of ticks, so the loop never allocates.
+class LoopHealthLog {
+ public:
+  /// Opens (truncates) `path`. `period_s` [s] > 0: window length in robot time;
+  /// `control_period_s` [s] > 0 sizes the tick buffer. Throws std::runtime_error naming the
+  /// path when it cannot be written, std::invalid_argument for a non-positive period.
+  LoopHealthLog(const std::string& path, double period_s, double control_period_s);
+  ~LoopHealthLog();
+  LoopHealthLog(const LoopHealthLog&) = delete;
+  LoopHealthLog& operator=(const LoopHealthLog&) = delete;
+
+  /// The buffer to give LoopOptions::tick_window.
+  std::vector<double>* tick_window() { return &ticks_us_; }
+  /// Call after each tick with the robot clock [s]: writes a line at the end of each window.
+  void Tick(double t);
+  /// Writes the last, partial window (if it timed any tick).
+  void Finish(double t);
+
+ private:
+  void Write(double t);
+
+  std::FILE* file_ = nullptr;
+  double period_s_;
+  double next_t_;
+  std::vector<double> ticks_us_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 }  // namespace weaver::experiments

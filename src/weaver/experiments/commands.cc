@@ -166,6 +166,9 @@ int RunCommand(const RunOptions& o) {
   request.max_time_s = o.max_time_s;
   request.progress = o.progress;
   request.frames_dir = o.frames_dir;
+  // Soak (issue 14 item 7).
+  request.laps = o.laps;
+  request.health_log = o.health_log;
   request.on_sample = o.on_sample;  // issue 15
   request.stop_signal = &g_run_signal;
   RunSignals signals;

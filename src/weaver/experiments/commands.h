@@ -26,6 +26,8 @@ struct RunOptions {
   double max_time_s = 0.0;             ///< 0: derived from the course length
   bool progress = true;                ///< progress on stderr
   std::string frames_dir;              ///< save the left camera image of every frame here (PNG)
+  int laps = 1;                        ///< passes along the course, turning at each end (soak)
+  std::string health_log;              ///< per-minute memory and tick times, JSON lines (soak)
   std::vector<std::string> overrides;  ///< `--set key.path=value`, applied to the config
   /// Viewer (issue 15): see RunRequest::on_sample.
   std::function<void(const Recording&, const Timeseries&, bool done)> on_sample;

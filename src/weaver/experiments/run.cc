@@ -17,6 +17,7 @@
 #include "weaver/experiments/text_file.h"
 #include "weaver/gait/gait_schedule.h"
 #include "weaver/model/robot_model.h"
+#include "weaver/navigation/path_follower.h"
 #include "weaver/perception/image_io.h"
 #include "weaver/sim/diagnostics.h"
 #include "weaver/sim/mjcf.h"
@@ -262,28 +263,49 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     summary.approximations.push_back("no stereo camera: " + robot.camera_error());
   }
   stack::Controller controller(config.stack, model);
-  controller.SetPath(terrain.waypoints);
+  // Soak (issue 14 item 7): --laps walks the course there and back (1: once).
+  controller.SetPath(navigation::LapWaypoints(terrain.waypoints, request.laps));
   controller.SetInitialPose(StartPose(robot.world()));
 
   LoopOptions options;
-  options.max_time_s =
-      request.max_time_s > 0.0
-          ? request.max_time_s
-          : terrain.length() / config.runner.min_speed_for_timeout + config.runner.timeout_margin;
+  options.max_time_s = request.max_time_s > 0.0
+                           ? request.max_time_s
+                           : request.laps * terrain.length() / config.runner.min_speed_for_timeout +
+                                 config.runner.timeout_margin;
   const double log_period = 1.0 / config.runner.log_rate;
   double next_log = 0.0;
   const double x_start = robot.world().X_WB().translation().x();
   double path_length = 0.0;
   Vec3 last_truth = robot.world().X_WB().translation();
-  Recorder recorder;
+  // Soak (issue 14 item 7): memory stays flat however long the walk. timeseries.csv is streamed
+  // as it is logged; the in-memory signals and the viewer's recording keep a bounded number of
+  // rows, their rates halving once kRecordingFullRateWindow_s is filled (docs/recording.md),
+  // except under a live view, which reads them by row count.
+  const bool bounded_recording = !request.on_sample;
+  RecorderOptions recorder_options;
+  if (!request.out_dir.empty()) recorder_options.csv_path = out / "timeseries.csv";
+  if (bounded_recording) {
+    recorder_options.max_rows =
+        static_cast<std::size_t>(kRecordingFullRateWindow_s * config.runner.log_rate);
+  }
+  Recorder recorder(recorder_options);
   Progress progress(request, terrain);
   // The viewer's recording (issue 15, docs/recording.md), sampled after every tick.
-  RunRecorder recording(robot.world(), terrain, config.camera, kRecordingFrameRate);
+  RunRecorder recording(
+      robot.world(), terrain, config.camera, kRecordingFrameRate,
+      bounded_recording ? static_cast<std::size_t>(kRecordingFullRateWindow_s * kRecordingFrameRate)
+                        : 0);
   // Simulator diagnostics and power breakdown per segment (issue 9), in summary.json.
   sim::Diagnostics diagnostics(terrain);
   sim::PowerAccumulator power_terms(terrain.segments.size());
   const double duty_factor = gait::DutyFactorOf(config.stack.gait.type);
   const double dt = robot.control_period();
+  // Soak: memory and tick times per window of robot time (--health-log).
+  std::unique_ptr<LoopHealthLog> health;
+  if (!request.health_log.empty()) {
+    health = std::make_unique<LoopHealthLog>(request.health_log, request.health_period_s, dt);
+    options.tick_window = health->tick_window();
+  }
   auto on_tick = [&](const stack::Measurements& m) {
     const Vec3 p = robot.world().X_WB().translation();
     {
@@ -313,10 +335,12 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     recording.Sample(robot.world(), controller.data().pose.p_WB, controller.last_frame());
     if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), false);
     progress.Show(m.t, p.x());
+    if (health) health->Tick(m.t);
     return request.stop_signal == nullptr || *request.stop_signal == 0;
   };
   auto on_frame = [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); };
   const LoopResult loop = RunClosedLoop(robot, controller, options, on_tick, on_frame);
+  if (health) health->Finish(robot.world().time());
   progress.End();
   if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), true);
   SetOutcome(loop, robot, terrain, &summary);
@@ -326,7 +350,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   // Every output file is written atomically (temporary file + rename): a reader never sees half
   // of one, and a failure names the path.
   if (!request.out_dir.empty()) {
-    WriteAtomically(out / "timeseries.csv", recorder.series().ToCsv());
+    recorder.Finish();  // timeseries.csv, streamed while the run logged
     WriteAtomically(out / "summary.json", ToJson(summary));
     WriteAtomically(out / "diagnostics.json", DiagnosticsJson(diagnostics));
     recording.SetRun(scenario.name, request.mode, request.seed, summary.approximations);

@@ -33,6 +33,13 @@ struct RunRequest {
   /// When set and nonzero (a signal number, stored by a signal handler), the run ends after the
   /// current tick with outcome `interrupted` and writes what it has.
   const volatile std::sig_atomic_t* stop_signal = nullptr;
+  /// Soak (issue 14 item 7): passes along the course, turning round at each end
+  /// (navigation::LapWaypoints); 1 walks it once. The automatic time limit scales with it.
+  int laps = 1;
+  /// Soak: when set, one JSON line per health_period_s of robot time with the process memory
+  /// and the tick times of that window (LoopHealthLog, scripts/soak).
+  std::string health_log;
+  double health_period_s = 60.0;  ///< [s] > 0
 };
 
 /// The terrain seed a run uses: none (the scenario's own) when the terrain is fixed, else the
