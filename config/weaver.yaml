@@ -73,6 +73,14 @@ controller:  # composition of the hybrid controller (Figure 4)
   odometry: ground-truth                  # pose source of the path follower (ground-truth|leg-inertial)
   nesm_slow_below: 0.008                  # [m] walk slower when the last step's NESM fell below this (0: off; chosen)
   nesm_min_speed_scale: 0.5               # lowest speed factor of the NESM rule (chosen)
+  camera_timeout: 1.0                     # [s] no valid stereo frame this long: proprioceptive fallback
+  gyro_bias_limit: 0.05                   # [rad/s] gyro vs attitude rate residual that distrusts the gyro
+  gyro_bias_window: 0.5                   # [s] low-pass time constant of the gyro residual
+  power_timeout: 0.5                      # [s] battery data older than this: power sensor lost
+  out_of_range_margin: 0.2                # [rad] joint reading this far outside its limits: sensor fault
+  stop_on_servo_error: true               # servo errors and dead legs stop the robot safely
+  sit_height: 0.02                        # [m] body origin above the foot tips after a safe stop
+  sit_time: 3.0                           # [s] ramp of the safe stop to sitting
 
 path_follower:  # lookahead path follower, sec 4.1.2, Appendix A
   v_x_max: 0.35                           # [m/s] V_x,max of (5); paper gives only the ratio, 0.35 = its flat-ground maximum speed

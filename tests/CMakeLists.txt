@@ -6,7 +6,7 @@ if(TARGET weaver)
     experiment_survives_crash experiment_resume_after_kill bad_set_override
     bad_calibration_data
     calibrate_fits_shipped_tuples run_leg_inertial_odometry experiment_variants
-    run_interrupted_by_signal)
+    run_interrupted_by_signal run_with_faults experiment_faults_campaign)
   foreach(case ${_cli_cases})
     add_test(NAME cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh ${case}

@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
       exp_cmd->add_option("--scenario", exp.scenario, "built-in course (testbed, grass) or a file");
   auto* exp_manifest = exp_cmd->add_option("--manifest", exp.manifest_path,
                                            "run the entries of this campaign manifest (JSON)");
+  auto* exp_faults = exp_cmd->add_option(
+      "--faults", exp.faults_path,
+      "a fault campaign file (config/faults.yaml): every case x --runs seeds; fault table");
   auto* exp_collect = exp_cmd->add_option("--collect", exp.collect_dir,
                                           "aggregate the finished runs of a campaign directory");
   auto* exp_resume = exp_cmd->add_option("--resume", exp.resume_dir,
@@ -120,13 +123,14 @@ int main(int argc, char** argv) {
                       "at most this many array tasks at once (0: no limit)");
   exp_cmd->add_option("--sbatch", exp.slurm.sbatch, "the sbatch program");
   exp_scenario->excludes(exp_manifest)->excludes(exp_collect)->excludes(exp_resume);
-  exp_manifest->excludes(exp_collect)->excludes(exp_resume);
+  exp_manifest->excludes(exp_collect)->excludes(exp_resume)->excludes(exp_faults);
+  exp_faults->excludes(exp_scenario)->excludes(exp_collect)->excludes(exp_resume);
   exp_collect->excludes(exp_resume);
   exp_cmd->callback([&] {
     if (exp.collect_dir.empty() && exp.resume_dir.empty()) {
-      if (exp_scenario->count() == 0 && exp_manifest->count() == 0)
-        throw CLI::ValidationError("experiment",
-                                   "one of --scenario, --manifest, --collect, --resume is needed");
+      if (exp_scenario->count() == 0 && exp_manifest->count() == 0 && exp_faults->count() == 0)
+        throw CLI::ValidationError(
+            "experiment", "one of --scenario, --manifest, --faults, --collect, --resume is needed");
       if (exp_out->count() == 0) throw CLI::RequiredError("--out");
     }
   });

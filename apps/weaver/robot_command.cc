@@ -9,6 +9,7 @@
 #include "weaver/common/config.h"
 #include "weaver/experiments/closed_loop.h"
 #include "weaver/experiments/estimated_run_log.h"
+#include "weaver/experiments/fault_summary.h"
 #include "weaver/experiments/run_summary.h"
 #include "weaver/experiments/text_file.h"
 #include "weaver/experiments/weaver_config.h"
@@ -34,13 +35,16 @@ const char* LoopEndName(experiments::LoopEnd end) {
       return "timeout";
     case experiments::LoopEnd::kObserver:
       return "interrupted";
+    case experiments::LoopEnd::kSafeStop:
+      return "safe stop";
   }
   return "unknown";
 }
 
 // The summary's outcome and message of a loop that ended.
 void SetOutcome(const experiments::LoopResult& loop, bool interrupted,
-                const hardware::RobotDiagnostics& d, experiments::RunSummary* summary) {
+                const hardware::RobotDiagnostics& d, const stack::Controller& controller,
+                experiments::RunSummary* summary) {
   using experiments::RunOutcome;
   if (interrupted) {
     summary->outcome = RunOutcome::kInterrupted;
@@ -48,6 +52,11 @@ void SetOutcome(const experiments::LoopResult& loop, bool interrupted,
   } else if (loop.end == experiments::LoopEnd::kFinished) {
     summary->outcome = RunOutcome::kFinished;
     summary->message = "reached the last waypoint";
+  } else if (loop.end == experiments::LoopEnd::kSafeStop) {
+    summary->outcome = RunOutcome::kStopped;
+    summary->message = std::string("safe stop: ") +
+                       stack::DetectionName(controller.supervisor().stop_reason()) +
+                       "; sat down, torque off";
   } else if (loop.end == experiments::LoopEnd::kStopped) {
     summary->outcome = RunOutcome::kStopped;
     summary->message = std::string("watchdog: ") + hardware::WatchdogReasonName(d.watchdog) +
@@ -163,7 +172,7 @@ int RobotCommand(const RobotOptions& o) {
           experiments::RunClosedLoop(robot, controller, options, on_tick);
       const bool interrupted = hardware::StopOnSignals::signalled();
       result["outcome"] = interrupted ? "interrupted" : LoopEndName(loop.end);
-      SetOutcome(loop, interrupted, robot.diagnostics(), &summary);
+      SetOutcome(loop, interrupted, robot.diagnostics(), controller, &summary);
       result["ticks"] = loop.ticks;
       result["rejected_ticks"] = loop.rejected_ticks;
       // A dry run holds torque off and only checks: reaching the time limit is its success.
@@ -185,6 +194,7 @@ int RobotCommand(const RobotOptions& o) {
   result["distance_estimate_m"] = (controller.data().pose.p_WB - start.p_WB).head<2>().norm();
   experiments::WriteAtomically(out / "robot.json", result.dump(2) + "\n");
   log.Summarise(controller, &summary);
+  experiments::AddFaultSummary(controller, nullptr, {}, &summary);
   summary.wall_time_s = summary.time_s;  // a robot runs in real time
   experiments::WriteAtomically(out / "timeseries.csv", log.series().ToCsv());
   experiments::WriteAtomically(out / "summary.json", experiments::ToJson(summary));

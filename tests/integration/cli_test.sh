@@ -223,6 +223,62 @@ PY
     expect_err "bad.csv"
     expect_err "oops"
     ;;
+  run_with_faults)
+    # Issue 14: faults from the scenario's faults section, each detected, named and timed in
+    # summary.json, with the response the fault calls for.
+    course() {  # course FAULT-ENTRY > file
+      sed '/^segments:/,$d' "$src/tests/data/flat_1m.yaml"
+      printf 'segments:\n  - {name: A, type: flat, length: 2.0, surface: wood}\nfaults:\n  - %s\n' "$1"
+    }
+    field() { sed -n "s/.*\"$1\": \([^,}]*\).*/\1/p" "$2" | head -1; }
+    # A lost IMU: safe stop, the robot sits down upright with torque off.
+    course "{kind: imu_dropout, at: 3.0}" > "$tmp/imu.yaml"
+    expect_exit 0 "$weaver" run --scenario "$tmp/imu.yaml" --mode proprioceptive --no-progress --out "$tmp/imu"
+    grep -q '"outcome": "stopped"' "$tmp/imu/summary.json" || fail "imu: $(grep -A1 outcome "$tmp/imu/summary.json")"
+    grep -qF 'safe stop: imu_lost at t = 3.1' "$tmp/imu/summary.json" || fail "imu: message"
+    grep -q '"detected": true' "$tmp/imu/summary.json" || fail "imu: not detected"
+    grep -q '"response": "safe_stop"' "$tmp/imu/summary.json" || fail "imu: response"
+    r=$(field reaction_s "$tmp/imu/summary.json")
+    awk -v r="$r" 'BEGIN { exit !(r > 0.09 && r < 0.12) }' || fail "imu: reaction ${r} s"
+    # Sat down (body low), level: the last logged row's z [m] and roll, pitch [rad].
+    tail -1 "$tmp/imu/timeseries.csv" | awk -F, '{ exit !($4 < 0.05 && $5 < 0.1 && $5 > -0.1 && $6 < 0.1 && $6 > -0.1) }' ||
+      fail "imu: not sat down level: $(tail -1 "$tmp/imu/timeseries.csv" | cut -d, -f1-6)"
+    # A bus glitch shorter than the stale timeout: ridden through, the course finished.
+    course "{kind: bus_timeout, at: 3.0, duration: 0.05, target: 0}" > "$tmp/bus.yaml"
+    expect_exit 0 "$weaver" run --scenario "$tmp/bus.yaml" --mode proprioceptive --no-progress --out "$tmp/bus"
+    grep -q '"outcome": "finished"' "$tmp/bus/summary.json" || fail "bus glitch: $(grep -A1 outcome "$tmp/bus/summary.json")"
+    grep -q '"detected_as": "bus_no_reply"' "$tmp/bus/summary.json" || fail "bus glitch: detection"
+    grep -q '"response": "ride_through"' "$tmp/bus/summary.json" || fail "bus glitch: response"
+    # A dead leg: stopped, the leg named by its paper number.
+    course "{kind: dead_leg, at: 3.0, target: 2}" > "$tmp/leg.yaml"
+    expect_exit 0 "$weaver" run --scenario "$tmp/leg.yaml" --mode proprioceptive --no-progress --out "$tmp/leg"
+    grep -qF 'safe stop: leg_dead' "$tmp/leg/summary.json" || fail "dead leg: $(grep message "$tmp/leg/summary.json")"
+    grep -q '"fell": false' "$tmp/leg/summary.json" || fail "dead leg: fell"
+    # Bad fault entries: exit 2 naming the file, key and value.
+    course "{kind: dead_leg, at: 3.0, target: 9}" > "$tmp/bad.yaml"
+    expect_exit 2 "$weaver" run --scenario "$tmp/bad.yaml" --mode proprioceptive --out "$tmp/bad"
+    expect_err "$tmp/bad.yaml: faults[0].target: value '9' is not a leg (paper number) in [1, 6]"
+    course "{kind: gremlins, at: 3.0}" > "$tmp/bad2.yaml"
+    expect_exit 2 "$weaver" run --scenario "$tmp/bad2.yaml" --mode proprioceptive --out "$tmp/bad"
+    expect_err "faults[0].kind: value 'gremlins' is not one of"
+    ;;
+  experiment_faults_campaign)
+    # `weaver experiment --faults FILE`: the campaign table, in JSON and Markdown.
+    printf 'scenario: %s\nmode: proprioceptive\ncases:\n  - {name: power, faults: [{kind: power_loss, at: 2.0}]}\n  - {name: imu, faults: [{kind: imu_dropout, at: 2.0}]}\n' \
+      "$src/tests/data/flat_1m.yaml" > "$tmp/faults.yaml"
+    expect_exit 0 "$weaver" experiment --faults "$tmp/faults.yaml" --runs 1 --jobs 2 --out "$tmp/fc"
+    grep -q '^| power | 1/1 | 1/1 | 1/1 | 1/1 | 0/1 | 0 | 0 |' "$tmp/fc/faults.md" || { cat "$tmp/fc/faults.md"; fail "power row"; }
+    grep -q '^| imu (stop) | 1/1 | 1/1 | 1/1 | 0/1 | 1/1 | 0 | 0 | 0.10 / 0.10 | safe_stop | yes |' "$tmp/fc/faults.md" ||
+      { cat "$tmp/fc/faults.md"; fail "imu row"; }
+    grep -q '"as_expected": true' "$tmp/fc/faults.json" || fail "faults.json"
+    [ -s "$tmp/fc/report.html" ] || fail "no report"
+    grep -qF '| power |' "$tmp/out" || fail "table not printed"
+    # A bad campaign file: exit 2 naming the file and the case.
+    printf 'scenario: %s\nmode: proprioceptive\ncases:\n  - {name: x, faults: [{kind: dead_leg, at: 2}]}\n' \
+      "$src/tests/data/flat_1m.yaml" > "$tmp/bad.yaml"
+    expect_exit 2 "$weaver" experiment --faults "$tmp/bad.yaml" --out "$tmp/fb"
+    expect_err "$tmp/bad.yaml: cases[0] (x): faults[0].target: missing key"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

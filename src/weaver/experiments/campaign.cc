@@ -13,6 +13,7 @@
 #include "weaver/common/config.h"
 #include "weaver/experiments/aggregate.h"
 #include "weaver/experiments/commands.h"
+#include "weaver/experiments/fault_table.h"
 #include "weaver/experiments/report.h"
 #include "weaver/experiments/run_summary.h"
 #include "weaver/experiments/text_file.h"
@@ -244,8 +245,8 @@ Campaign CampaignFromJson(const std::string& text, const std::string& source) {
   }
   Campaign c;
   c.kind = Get<std::string>(j, "kind", "", &problems);
-  if (c.kind != "experiment" && c.kind != "sweep" && !c.kind.empty()) {
-    problems.push_back("kind: value '" + c.kind + "' is not one of {experiment, sweep}");
+  if (c.kind != "experiment" && c.kind != "sweep" && c.kind != "faults" && !c.kind.empty()) {
+    problems.push_back("kind: value '" + c.kind + "' is not one of {experiment, sweep, faults}");
   }
   c.scenario = Get<std::string>(j, "scenario", "", &problems);
   c.baseline = Get<std::string>(j, "baseline", "", &problems);
@@ -377,6 +378,12 @@ CollectResult CollectCampaign(const fs::path& dir, const Campaign& campaign,
     if (state == EntryState::kFailed)
       result.failed.push_back(entry.id + ": " + records.back().error);
     if (state == EntryState::kMissing) result.missing.push_back(entry.id);
+  }
+  if (campaign.kind == "faults") {
+    std::vector<EntryState> states;
+    for (const auto& entry : campaign.entries) states.push_back(EntryStateOf(dir, entry));
+    WriteFaultReport(dir, campaign, records, states, note);
+    return result;
   }
   if (campaign.kind != "experiment") return result;
   const std::string json_text = AggregateExperiment(campaign.scenario, campaign.runs_per_set,

@@ -64,6 +64,10 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
       result.end = LoopEnd::kFinished;
       break;
     }
+    if (controller.stopped()) {
+      result.end = LoopEnd::kSafeStop;
+      break;
+    }
     if (!keep) {
       result.end = LoopEnd::kObserver;
       break;

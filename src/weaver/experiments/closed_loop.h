@@ -26,6 +26,7 @@ enum class LoopEnd {
   kStopped,   ///< the robot stopped (simulator: fell or diverged; hardware: watchdog)
   kTimeout,   ///< robot clock reached max_time_s
   kObserver,  ///< the observer asked to stop
+  kSafeStop,  ///< the controller's safe stop sat the robot down and turned torque off
 };
 
 /// Settings of one loop.

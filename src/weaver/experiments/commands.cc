@@ -23,6 +23,7 @@
 #include "weaver/experiments/text_file.h"
 #include "weaver/experiments/view_command.h"  // viewer pages and pictures (issue 15)
 #include "weaver/experiments/weaver_config.h"
+#include "weaver/sim/fault_campaign.h"
 #include "weaver/sim/scenario.h"
 #include "weaver/sim/terrain.h"
 
@@ -320,6 +321,50 @@ Campaign ExperimentCampaign(const ExperimentOptions& o) {
   return c;
 }
 
+/// A fault campaign (`--faults FILE`): one set per case, its scenario written to
+/// DIR/scenarios/CASE.yaml before anything runs.
+Campaign FaultsCampaign(const ExperimentOptions& o) {
+  const sim::FaultCampaignFile file =
+      sim::ParseFaultCampaign(ReadConfigFileText(o.faults_path), o.faults_path);
+  if (!adaptation::ParseMode(file.mode)) {
+    throw ConfigError(o.faults_path, {"mode: value '" + file.mode +
+                                      "' is not one of {non-adaptive, exteroceptive, "
+                                      "proprioceptive, combined}"});
+  }
+  if (o.runs < 1)
+    throw ConfigError("command line",
+                      {"--runs: value " + std::to_string(o.runs) + " must be >= 1"});
+  LoadWeaverConfig(o.config_path, o.overrides);  // validate before anything runs
+  const fs::path dir = fs::absolute(o.out_dir);
+  fs::create_directories(dir / "scenarios");
+  Campaign c;
+  c.kind = "faults";
+  c.scenario = file.scenario;
+  c.runs_per_set = o.runs;
+  c.config_path = o.config_path.empty() ? "" : fs::absolute(o.config_path).string();
+  for (const sim::FaultCase& fc : file.cases) {
+    const fs::path scenario = dir / "scenarios" / (fc.name + ".yaml");
+    WriteAtomically(scenario, "# Fault case '" + fc.name + "' of " + o.faults_path +
+                                  " (written by weaver experiment --faults)\n" + fc.scenario_text);
+    c.sets.push_back(fc.name);
+    for (int k = 0; k < o.runs; ++k) {
+      CampaignEntry e;
+      e.set = fc.name;
+      e.seed = o.seed + k;
+      e.id = fc.name + "-seed" + std::to_string(e.seed);
+      e.scenario = scenario.string();
+      e.mode = file.mode;
+      e.fixed_terrain = o.fixed_terrain;
+      e.config_path = c.config_path;
+      e.overrides = o.overrides;
+      e.max_time_s = o.max_time_s;
+      c.entries.push_back(e);
+    }
+  }
+  c.baseline = c.sets.front();
+  return c;
+}
+
 /// A user's manifest (`--manifest FILE`), validated entry by entry.
 Campaign ManifestCampaign(const ExperimentOptions& o) {
   const fs::path path(o.manifest_path);
@@ -362,6 +407,10 @@ int Collect(const fs::path& dir, const Campaign& c) {
   if (c.kind == "experiment") {
     std::fprintf(stderr, "wrote %s/experiment.json and %s/report.html\n", dir.c_str(), dir.c_str());
   }
+  if (c.kind == "faults") {
+    std::fprintf(stderr, "wrote %s/faults.json, %s/faults.md and %s/report.html\n", dir.c_str(),
+                 dir.c_str(), dir.c_str());
+  }
   return r.complete() && !g_interrupted ? 0 : 1;
 }
 
@@ -382,7 +431,9 @@ int ExperimentCommand(const ExperimentOptions& o) {
     if (!todo.empty() && !Execute(dir, c, todo, o)) return 0;
     return Collect(dir, c);
   }
-  const Campaign c = o.manifest_path.empty() ? ExperimentCampaign(o) : ManifestCampaign(o);
+  const Campaign c = !o.faults_path.empty()    ? FaultsCampaign(o)
+                     : o.manifest_path.empty() ? ExperimentCampaign(o)
+                                               : ManifestCampaign(o);
   const fs::path dir(o.out_dir);
   WriteManifest(dir, c);  // before anything runs: what was asked for is always on disk
   std::vector<std::size_t> all(c.entries.size());

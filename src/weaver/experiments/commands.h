@@ -56,8 +56,11 @@ struct ExperimentOptions {
   std::string backend = "local";           ///< "local" (process pool) or "slurm" (job array)
   SlurmOptions slurm;                      ///< job settings for --backend slurm
   std::string manifest_path;  ///< run this manifest (e.g. a calibration sweep) instead of modes
-  std::string collect_dir;    ///< `--collect DIR`: aggregate what has finished, run nothing
-  std::string resume_dir;     ///< `--resume DIR`: run only the failed and missing entries
+  /// `--faults FILE`: a fault campaign (sim/fault_campaign.h): every case x --runs seeds, on
+  /// the file's course and mode; faults.json, faults.md and report.html
+  std::string faults_path;
+  std::string collect_dir;  ///< `--collect DIR`: aggregate what has finished, run nothing
+  std::string resume_dir;   ///< `--resume DIR`: run only the failed and missing entries
 };
 /// `weaver experiment`: builds the campaign (modes x seeds, or a given manifest), writes
 /// DIR/manifest.json, runs it on the chosen backend and aggregates; or collects / resumes an

@@ -12,6 +12,7 @@
 #include "weaver/adaptation/adaptation.h"
 #include "weaver/common/angles.h"
 #include "weaver/experiments/closed_loop.h"
+#include "weaver/experiments/fault_summary.h"
 #include "weaver/experiments/recorder.h"
 #include "weaver/experiments/recording.h"
 #include "weaver/experiments/text_file.h"
@@ -26,6 +27,7 @@
 #include "weaver/sim/simulated_robot.h"
 #include "weaver/sim/terrain.h"
 #include "weaver/stack/controller.h"
+#include "weaver/stack/fault_injector.h"
 
 namespace weaver::experiments {
 
@@ -126,8 +128,15 @@ void AddOdometryLabel(bool leg_odometry, RunSummary* summary) {
 }
 
 // Outcome and message of a loop that ended.
+std::string Fixed(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", x);
+  return buf;
+}
+
 void SetOutcome(const LoopResult& loop, const sim::SimulatedRobot& robot,
-                const sim::Terrain& terrain, RunSummary* summary) {
+                const stack::Controller& controller, const sim::Terrain& terrain,
+                RunSummary* summary) {
   const sim::World& world = robot.world();
   summary->outcome = RunOutcome::kTimeout;
   summary->message = "time limit reached";
@@ -137,6 +146,11 @@ void SetOutcome(const LoopResult& loop, const sim::SimulatedRobot& robot,
   } else if (loop.end == LoopEnd::kStopped && robot.last_step() == sim::StepStatus::kDiverged) {
     summary->outcome = RunOutcome::kFailed;
     summary->message = "simulation diverged: " + world.failure();
+  } else if (loop.end == LoopEnd::kSafeStop) {
+    summary->outcome = RunOutcome::kStopped;
+    summary->message =
+        "safe stop: " + std::string(stack::DetectionName(controller.supervisor().stop_reason())) +
+        " at t = " + Fixed(controller.supervisor().stop_time()) + " s; sat down, torque off";
   } else if (loop.end == LoopEnd::kObserver) {
     summary->outcome = RunOutcome::kInterrupted;
     summary->message = "interrupted by a signal; results written up to here";
@@ -263,6 +277,25 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     summary.approximations.push_back("no stereo camera: " + robot.camera_error());
   }
   stack::Controller controller(config.stack, model);
+  // The scenario's faults, injected between the simulated robot and the controller.
+  std::vector<stack::FaultSpec> fault_specs;
+  std::vector<std::string> fault_segments;
+  for (const sim::ScheduledFault& f : scenario.faults) {
+    stack::FaultSpec spec = f.spec;
+    for (const auto& seg : terrain.segments) {
+      if (!f.segment.empty() && seg.name == f.segment) spec.at_x = seg.x_begin;
+    }
+    fault_specs.push_back(spec);
+    fault_segments.push_back(f.segment);
+  }
+  stack::FaultInjector injector(robot, fault_specs, model.camera_intrinsics().width,
+                                model.camera_intrinsics().height, 3,
+                                static_cast<std::uint64_t>(request.seed) + 0x5eedULL);
+  if (!fault_specs.empty()) {
+    summary.approximations.push_back(
+        "faults: injected at the robot interface by the scenario's faults section (simulated "
+        "sensor and servo faults, not a bus protocol model)");
+  }
   // Soak (issue 14 item 7): --laps walks the course there and back (1: once).
   controller.SetPath(navigation::LapWaypoints(terrain.waypoints, request.laps));
   controller.SetInitialPose(StartPose(robot.world()));
@@ -318,6 +351,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
       diagnostics.Update(robot.world(), in, dt);
       power_terms.Add(terrain.SegmentAt(p.x()), robot.world().power(), dt);
     }
+    injector.SetCoursePosition(p.x());
     path_length += (p - last_truth).head<2>().norm();
     last_truth = p;
     if (m.t >= next_log || controller.finished()) {
@@ -339,13 +373,14 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
     return request.stop_signal == nullptr || *request.stop_signal == 0;
   };
   auto on_frame = [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); };
-  const LoopResult loop = RunClosedLoop(robot, controller, options, on_tick, on_frame);
+  const LoopResult loop = RunClosedLoop(injector, controller, options, on_tick, on_frame);
   if (health) health->Finish(robot.world().time());
   progress.End();
   if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), true);
-  SetOutcome(loop, robot, terrain, &summary);
+  SetOutcome(loop, robot, controller, terrain, &summary);
   Summarise(robot, terrain, controller, recorder, x_start, path_length, &summary);
   AddPhysics(diagnostics, power_terms, &summary);
+  AddFaultSummary(controller, &injector.injections(), fault_segments, &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
   // Every output file is written atomically (temporary file + rename): a reader never sees half
   // of one, and a failure names the path.

@@ -135,6 +135,33 @@ std::string ToJson(const RunSummary& s) {
   json faults = json::object();
   for (const auto& [name, count] : s.faults) faults[name] = count;
   j["faults"] = faults;
+  json events = json::array();
+  for (const auto& e : s.fault_events) {
+    events.push_back({{"detection", e.detection},
+                      {"response", e.response},
+                      {"t_s", Num(e.t_s)},
+                      {"where", e.where}});
+  }
+  j["fault_events"] = events;
+  json injected = json::array();
+  for (const auto& f : s.injected_faults) {
+    injected.push_back({{"kind", f.kind},
+                        {"segment", f.segment},
+                        {"target", f.target},
+                        {"magnitude", Num(f.magnitude)},
+                        {"duration_s", Num(f.duration_s)},
+                        {"started_s", Num(f.started_s)},
+                        {"ended_s", Num(f.ended_s)},
+                        {"detected", f.detected},
+                        {"detected_as", f.detected_as},
+                        {"reaction_s", Num(f.reaction_s)},
+                        {"response", f.response},
+                        {"mandates_stop", f.mandates_stop}});
+  }
+  j["injected_faults"] = injected;
+  j["safe_stop"] = s.safe_stop_reason.empty()
+                       ? json(nullptr)
+                       : json{{"reason", s.safe_stop_reason}, {"t_s", Num(s.safe_stop_s)}};
   j["approximations"] = s.approximations;
   j["wall_time_s"] = Num(s.wall_time_s);
   return j.dump(2) + "\n";
@@ -195,6 +222,34 @@ RunSummary RunSummaryFromJson(const std::string& text) {
   }
   if (j.contains("faults")) {
     for (const auto& [name, count] : j["faults"].items()) s.faults.emplace_back(name, count);
+  }
+  if (j.contains("fault_events")) {
+    for (const auto& e : j["fault_events"]) {
+      s.fault_events.push_back({e.value("detection", ""), e.value("response", ""), NumOr(e, "t_s"),
+                                e.value("where", -1)});
+    }
+  }
+  if (j.contains("injected_faults")) {
+    for (const auto& f : j["injected_faults"]) {
+      InjectedFaultSummary x;
+      x.kind = f.value("kind", "");
+      x.segment = f.value("segment", "");
+      x.target = f.value("target", 0);
+      x.magnitude = NumOr(f, "magnitude");
+      x.duration_s = NumOr(f, "duration_s");
+      x.started_s = NumOr(f, "started_s");
+      x.ended_s = NumOr(f, "ended_s");
+      x.detected = f.value("detected", false);
+      x.detected_as = f.value("detected_as", "");
+      x.reaction_s = NumOr(f, "reaction_s");
+      x.response = f.value("response", "");
+      x.mandates_stop = f.value("mandates_stop", false);
+      s.injected_faults.push_back(x);
+    }
+  }
+  if (j.contains("safe_stop") && j["safe_stop"].is_object()) {
+    s.safe_stop_reason = j["safe_stop"].value("reason", "");
+    s.safe_stop_s = NumOr(j["safe_stop"], "t_s");
   }
   if (j.contains("approximations")) {
     s.approximations = j["approximations"].get<std::vector<std::string>>();

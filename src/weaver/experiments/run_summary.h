@@ -58,6 +58,31 @@ struct AlignmentSummary {
   }
 };
 
+/// One fault the supervisor detected (summary.json "fault_events"; stack/supervisor.h).
+struct FaultEventSummary {
+  std::string detection;  ///< stack::DetectionName
+  std::string response;   ///< stack::ResponseName
+  double t_s = 0.0;       ///< robot clock when detected [s]
+  int where = -1;         ///< bus, servo (JointIndex) or leg (paper number); -1 none
+};
+
+/// One fault the scenario injected and what the robot made of it (summary.json
+/// "injected_faults").
+struct InjectedFaultSummary {
+  std::string kind;            ///< stack::FaultKindName
+  std::string segment;         ///< segment that started it ("" = by time)
+  int target = 0;              ///< bus, servo or leg, by kind
+  double magnitude = 0.0;      ///< by kind
+  double duration_s = 0.0;     ///< scheduled length [s] (-1: to the end)
+  double started_s = -1.0;     ///< robot clock when it began [s] (-1: never reached)
+  double ended_s = -1.0;       ///< when it ended [s] (-1: lasted to the end of the run)
+  bool detected = false;       ///< a matching detection came while it was active
+  std::string detected_as;     ///< the first such detection
+  double reaction_s = -1.0;    ///< detection time minus start [s] (-1: not detected)
+  std::string response;        ///< what the controller did ("safe_stop" if it stopped for it)
+  bool mandates_stop = false;  ///< the fault leaves no safe way to go on (stack::MandatesStop)
+};
+
 /// summary.json of one run (DESIGN.md keys).
 struct RunSummary {
   std::string scenario;                      ///< course name
@@ -79,6 +104,12 @@ struct RunSummary {
   std::vector<SegmentPhysics> physics;
   SegmentPhysics physics_total;
   AlignmentSummary alignment;  ///< foot orientation and its fallback rate
+  /// Faults detected by the controller's supervisor, in order.
+  std::vector<FaultEventSummary> fault_events;
+  /// Faults injected by the scenario's `faults:` section.
+  std::vector<InjectedFaultSummary> injected_faults;
+  std::string safe_stop_reason;  ///< detection that stopped the robot ("" = none)
+  double safe_stop_s = -1.0;     ///< when the safe stop began [s] (-1: none)
   /// Controller fault counters, by name.
   std::vector<std::pair<std::string, long>> faults;
   /// Labels of approximations in force during the run.

@@ -53,23 +53,16 @@ DynamixelRobot::DynamixelRobot(RobotDevices devices, HardwareConfig hardware,
       dry_run_(dry_run),
       clock_origin_s_(dynamixel::SteadyNow()) {
   const model::RobotModel model(robot_);
-  model::RobotConfig sitting = robot_;
-  sitting.stance.height = hardware_.safety.sit_height;
-  const model::RobotModel sit_model(sitting);
-  for (LegId leg : kAllLegs) {
-    const kinematics::IkResult sit = kinematics::SolveLegIk(
-        sit_model.leg_geometry(), sit_model.p_LF_stance(leg), kinematics::FootOrientation{});
-    if (sit.status != kinematics::IkStatus::kReached ||
-        !kinematics::WithinLimits(model.leg_geometry(), sit.q)) {
-      throw ConfigError("hardware config", {"safety.sit_height: value '" +
-                                            std::to_string(hardware_.safety.sit_height) +
-                                            "' puts the nominal footholds out of the legs' reach"});
-    }
-    for (int j = 0; j < kJointsPerLeg; ++j) {
-      const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
-      limits_[i] = model.leg_geometry().limits[static_cast<std::size_t>(j)];
-      sit_pose_[i] = sit.q[j];
-    }
+  const auto sit = kinematics::SittingGoals(robot_, hardware_.safety.sit_height);
+  if (!sit) {
+    throw ConfigError("hardware config",
+                      {"safety.sit_height: value '" + std::to_string(hardware_.safety.sit_height) +
+                       "' puts the nominal footholds out of the legs' reach"});
+  }
+  sit_pose_ = *sit;
+  for (int i = 0; i < kNumJoints; ++i) {
+    limits_[static_cast<std::size_t>(i)] =
+        model.leg_geometry().limits[static_cast<std::size_t>(i % kJointsPerLeg)];
   }
 }
 

@@ -289,4 +289,24 @@ Vec5 StanceJointAngles(const model::RobotModel& model, LegId leg) {
   return SolveLegIk(model.leg_geometry(), model.p_LF_stance(leg), FootOrientation{}).q;
 }
 
+std::optional<std::array<double, kNumJoints>> SittingGoals(const model::RobotConfig& robot,
+                                                           double sit_height) {
+  const model::RobotModel model(robot);
+  model::RobotConfig sitting = robot;
+  sitting.stance.height = sit_height;
+  const model::RobotModel sit_model(sitting);
+  std::array<double, kNumJoints> q{};
+  for (LegId leg : kAllLegs) {
+    const IkResult sit =
+        SolveLegIk(sit_model.leg_geometry(), sit_model.p_LF_stance(leg), FootOrientation{});
+    if (sit.status != IkStatus::kReached || !WithinLimits(model.leg_geometry(), sit.q)) {
+      return std::nullopt;
+    }
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      q[static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)))] = sit.q[j];
+    }
+  }
+  return q;
+}
+
 }  // namespace weaver::kinematics

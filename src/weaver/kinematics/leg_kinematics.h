@@ -8,6 +8,7 @@
 /// All functions are allocation-free and never throw.
 
 #include <array>
+#include <optional>
 #include <span>
 
 #include "weaver/common/types.h"
@@ -175,5 +176,12 @@ bool WithinLimits(const model::LegGeometry& leg, const Vec5& q);
 /// Joint angles [rad] of the nominal stance of `leg`: SolveLegIk at model.p_LF_stance(leg) with
 /// the default orientation (tarsus vertical, beta = 0).
 Vec5 StanceJointAngles(const model::RobotModel& model, LegId leg);
+
+/// Joint goals of the sitting pose (JointIndex order): the IK of the nominal footholds of
+/// `robot` with the body origin `sit_height` [m] above the foot tips and the tarsus vertical,
+/// so that the feet stay where they stand and the body comes straight down. nullopt when a
+/// foothold is out of reach or beyond a joint limit at that height.
+std::optional<std::array<double, kNumJoints>> SittingGoals(const model::RobotConfig& robot,
+                                                           double sit_height);
 
 }  // namespace weaver::kinematics

@@ -11,6 +11,7 @@
 
 #include "weaver/common/config.h"
 #include "weaver/common/yaml_text.h"
+#include "weaver/model/leg_id.h"
 
 namespace weaver::sim {
 
@@ -293,6 +294,119 @@ void ReadWaypoints(MapReader& r, Scenario* sc) {
   }
 }
 
+// What a fault kind's `target` names, and its range; nullptr when it takes none.
+const char* FaultTarget(stack::FaultKind k, int* lo, int* hi) {
+  using K = stack::FaultKind;
+  switch (k) {
+    case K::kBusTimeout:
+      *lo = 0;
+      *hi = 1;
+      return "bus";
+    case K::kBusCorrupt:
+    case K::kServoOverload:
+    case K::kServoOverheat:
+    case K::kNanReading:
+    case K::kOutOfRange:
+      *lo = 0;
+      *hi = kNumJoints - 1;
+      return "servo (JointIndex)";
+    case K::kDeadLeg:
+      *lo = 1;
+      *hi = kNumLegs;
+      return "leg (paper number)";
+    default:
+      return nullptr;
+  }
+}
+
+// What a fault kind's `magnitude` means and its range; nullptr when it takes none.
+const char* FaultMagnitude(stack::FaultKind k, double* lo, double* hi) {
+  using K = stack::FaultKind;
+  switch (k) {
+    case K::kCameraNoise:
+      *lo = 0.0;
+      *hi = 255.0;
+      return "grey levels";
+    case K::kImuBias:
+      *lo = -10.0;
+      *hi = 10.0;
+      return "rad/s";
+    case K::kOutOfRange:
+      *lo = -100.0;
+      *hi = 100.0;
+      return "rad";
+    default:
+      return nullptr;
+  }
+}
+
+std::string FaultKindList() {
+  std::string names;
+  for (const char* n : stack::kFaultKindNames)
+    names += (names.empty() ? "" : ", ") + std::string(n);
+  return names;
+}
+
+ScheduledFault ReadFault(const YAML::Node& node, const std::string& path,
+                         const std::set<std::string>& segment_names,
+                         std::vector<std::string>* problems) {
+  ScheduledFault f;
+  if (!node.IsMap()) {
+    problems->push_back(path +
+                        ": expected a mapping {kind, at | segment, duration, target, "
+                        "magnitude}, got " +
+                        Show(node));
+    return f;
+  }
+  MapReader r(node, path, problems);
+  std::string kind;
+  if (r.String("kind", &kind)) {
+    const std::optional<stack::FaultKind> k = stack::ParseFaultKind(kind);
+    if (!k) {
+      problems->push_back(r.Key("kind") + ": value '" + kind + "' is not one of {" +
+                          FaultKindList() + "}");
+      r.Finish();
+      return f;
+    }
+    f.spec.kind = *k;
+  } else {
+    r.Finish();
+    return f;
+  }
+  const bool by_time = r.Has("at");
+  const bool by_segment = r.Has("segment");
+  if (by_time == by_segment) {
+    problems->push_back(path + ": needs exactly one of 'at' (time [s]) or 'segment' (name)");
+  }
+  if (by_time) r.Number("at", 0.0, 1e6, "s", &f.spec.at_s);
+  if (by_segment && r.String("segment", &f.segment) && segment_names.count(f.segment) == 0) {
+    problems->push_back(r.Key("segment") + ": value '" + f.segment +
+                        "' is not a segment of this course");
+  }
+  if (r.Has("duration")) r.Number("duration", 1e-3, 1e6, "s", &f.spec.duration_s);
+  int lo = 0;
+  int hi = 0;
+  if (const char* what = FaultTarget(f.spec.kind, &lo, &hi)) {
+    double target = 0.0;
+    const YAML::Node t = r.Get("target");
+    if (t.IsDefined()) {
+      if (!ParseDouble(t, &target) || target != std::floor(target) || target < lo || target > hi) {
+        problems->push_back(r.Key("target") + ": value " + Show(t) + " is not a " + what + " in [" +
+                            std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      } else {
+        f.spec.target = static_cast<int>(target);
+      }
+    }
+  }
+  double mlo = 0.0;
+  double mhi = 0.0;
+  if (const char* unit = FaultMagnitude(f.spec.kind, &mlo, &mhi)) {
+    r.Number("magnitude", mlo, mhi, unit, &f.spec.magnitude);
+  }
+  r.Finish();
+  return f;
+}
+
 }  // namespace
 
 const char* SegmentTypeName(SegmentType type) { return kTypeNames[static_cast<std::size_t>(type)]; }
@@ -359,6 +473,19 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
           problems.push_back(path + ".name: value '" + s.name + "' is used by another segment");
         }
         sc.segments.push_back(std::move(s));
+      }
+    }
+  }
+  const YAML::Node faults = r.Get("faults", false);
+  if (faults.IsDefined()) {
+    if (!faults.IsSequence()) {
+      problems.push_back("faults: expected a list of faults, got " + Show(faults));
+    } else {
+      std::set<std::string> names;
+      for (const SegmentSpec& s : sc.segments) names.insert(s.name);
+      for (std::size_t i = 0; i < faults.size(); ++i) {
+        sc.faults.push_back(
+            ReadFault(faults[i], "faults[" + std::to_string(i) + "]", names, &problems));
       }
     }
   }

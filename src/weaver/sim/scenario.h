@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "weaver/common/types.h"
+#include "weaver/stack/faults.h"
 
 namespace weaver::sim {
 
@@ -78,6 +79,15 @@ struct SegmentSpec {
   std::optional<StonesSpec> stones;  ///< any type: loose stones on top of the relief
 };
 
+/// One entry of a scenario's `faults:` section (issue 14): a fault the runner injects through
+/// stack::FaultInjector. Keys: kind, at [s] or segment (name: starts when the body enters
+/// it), duration [s] (default: to the end), target (bus 0-1, servo 0-29 or leg 1-6, by kind),
+/// magnitude (camera_noise sigma [grey levels], imu_bias [rad/s], out_of_range reading [rad]).
+struct ScheduledFault {
+  stack::FaultSpec spec;  ///< at_x is resolved from `segment` by the runner
+  std::string segment;    ///< start when the body enters this segment ("" = at spec.at_s)
+};
+
 /// A whole course as read from its file.
 struct Scenario {
   std::string name;
@@ -86,6 +96,7 @@ struct Scenario {
   std::uint32_t seed = 0;
   std::vector<Vec2> waypoints;  ///< [m] in W
   std::vector<SegmentSpec> segments;
+  std::vector<ScheduledFault> faults;  ///< faults to inject (optional section)
   /// Total length of the course [m].
   double length() const;
 };

@@ -229,5 +229,52 @@ TEST(Scenario, DuplicateSegmentNameAndSyntaxError) {
   EXPECT_NE(ErrorOf("name: [unclosed").find("YAML syntax error"), std::string::npos);
 }
 
+TEST(Scenario, FaultsAreParsedAndStrictlyValidated) {
+  const std::string with_faults = std::string(kGood) +
+                                  "faults:\n"
+                                  "  - {kind: imu_dropout, at: 4.0, duration: 0.5}\n"
+                                  "  - {kind: camera_noise, segment: D, magnitude: 30}\n"
+                                  "  - {kind: dead_leg, at: 2, target: 5}\n";
+  const Scenario sc = ParseScenario(with_faults, "f.yaml");
+  ASSERT_EQ(sc.faults.size(), 3u);
+  EXPECT_EQ(sc.faults[0].spec.kind, stack::FaultKind::kImuDropout);
+  EXPECT_DOUBLE_EQ(sc.faults[0].spec.at_s, 4.0);
+  EXPECT_DOUBLE_EQ(sc.faults[0].spec.duration_s, 0.5);
+  EXPECT_EQ(sc.faults[1].segment, "D");
+  EXPECT_DOUBLE_EQ(sc.faults[1].spec.magnitude, 30.0);
+  EXPECT_GT(sc.faults[1].spec.duration_s, 1e6);  // to the end
+  EXPECT_EQ(sc.faults[2].spec.target, 5);
+  EXPECT_TRUE(ParseScenario(kGood, "g.yaml").faults.empty());
+  const auto bad = [&](const std::string& entry) {
+    return ErrorOf(std::string(kGood) + "faults:\n  - " + entry + "\n");
+  };
+  std::string msg = bad("{kind: cosmic_ray, at: 1}");
+  EXPECT_NE(msg.find("faults[0].kind: value 'cosmic_ray' is not one of {camera_blackout"),
+            std::string::npos)
+      << msg;
+  msg = bad("{kind: imu_dropout}");
+  EXPECT_NE(msg.find("faults[0]: needs exactly one of 'at'"), std::string::npos) << msg;
+  msg = bad("{kind: imu_dropout, at: 1, segment: A}");
+  EXPECT_NE(msg.find("needs exactly one of"), std::string::npos) << msg;
+  msg = bad("{kind: imu_dropout, segment: Z}");
+  EXPECT_NE(msg.find("faults[0].segment: value 'Z' is not a segment"), std::string::npos) << msg;
+  msg = bad("{kind: dead_leg, at: 1, target: 7}");
+  EXPECT_NE(msg.find("faults[0].target: value '7' is not a leg (paper number) in [1, 6]"),
+            std::string::npos)
+      << msg;
+  msg = bad("{kind: bus_timeout, at: 1}");
+  EXPECT_NE(msg.find("faults[0].target: missing key"), std::string::npos) << msg;
+  msg = bad("{kind: camera_noise, at: 1, magnitude: 300}");
+  EXPECT_NE(msg.find("faults[0].magnitude: value '300' is out of range [0, 255] grey levels"),
+            std::string::npos)
+      << msg;
+  msg = bad("{kind: power_loss, at: 1, magnitude: 2}");
+  EXPECT_NE(msg.find("faults[0].magnitude: unknown key"), std::string::npos) << msg;
+  msg = bad("{kind: power_loss, at: -1}");
+  EXPECT_NE(msg.find("faults[0].at: value '-1' is out of range"), std::string::npos) << msg;
+  msg = ErrorOf(std::string(kGood) + "faults: {kind: power_loss}\n");
+  EXPECT_NE(msg.find("faults: expected a list of faults"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace weaver::sim

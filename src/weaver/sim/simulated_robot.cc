@@ -50,7 +50,13 @@ stack::RobotStatus SimulatedRobot::Read(stack::Measurements* m) {
   m->joints.q = r.joints.q;
   m->joints.current = r.joints.current;
   m->joints.tau = r.joints.torque;
-  m->joints.flags.fill(stack::kServoOk);
+  // The servos' error register as a bus reports it: Overload, and Torque Enable off.
+  for (std::size_t i = 0; i < m->joints.flags.size(); ++i) {
+    const ServoState& servo = world_.servo_states()[i];
+    m->joints.flags[i] =
+        static_cast<std::uint8_t>((servo.overloaded ? stack::kServoOverload : 0) |
+                                  (servo.torque_enabled ? 0 : stack::kServoTorqueOff));
+  }
   for (int bus = 0; bus < stack::kNumBuses; ++bus) {
     const auto b = static_cast<std::size_t>(bus);
     m->joints.stamp[b] = r.joints.stamp[b];
@@ -93,6 +99,18 @@ bool SimulatedRobot::RenderStereo(stack::StereoFrame* frame) {
 stack::RobotStatus SimulatedRobot::Write(const stack::JointCommands& commands) {
   if (stopped_) return stack::RobotStatus::kStopped;
   world_.SetJointGoals(commands.q_goal);
+  // Torque Enable is written when it changes (as a bus driver does), so the servos' own
+  // Overload trips are not cleared by the next tick.
+  for (std::size_t i = 0; i < commands.torque_enable.size(); ++i) {
+    if (commands.torque_enable[i] == torque_enable_[i]) continue;
+    torque_enable_[i] = commands.torque_enable[i];
+    if (torque_enable_[i]) {
+      world_.EnableServoTorque(static_cast<int>(i));
+    } else {
+      world_.DisableServoTorque(static_cast<int>(i));
+    }
+  }
+  world_.SetFallByTiltOnly(commands.safe_stop);
   return stack::RobotStatus::kOk;
 }
 

@@ -4,6 +4,7 @@
 /// stack::Measurements, stack::StereoFrame and stack::JointCommands, exactly as from the
 /// hardware backend; ground truth for evaluation is read separately through world().
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -45,8 +46,8 @@ class SimulatedRobot final : public stack::RobotInterface {
   bool RenderStereo(stack::StereoFrame* frame);
   /// Puts the body at X_WB at rest, joints unchanged (scripted poses for tools and tests).
   void PlaceBody(const Pose3& X_WB) { world_.SetBodyPose(X_WB); }
-  /// Sets the servo goals (clamped and quantised by the world). The simulated servos have no
-  /// torque-off: torque_enable is ignored.
+  /// Sets the servo goals (clamped and quantised by the world) and writes Torque Enable where
+  /// it changed. While commands.safe_stop, a fall is judged by the tilt alone.
   stack::RobotStatus Write(const stack::JointCommands& commands) override;
   /// Stops stepping; WaitForTick() returns kStopped afterwards.
   void Stop() override;
@@ -77,6 +78,11 @@ class SimulatedRobot final : public stack::RobotInterface {
   double next_frame_ = 0.0;
   StepStatus last_step_ = StepStatus::kOk;
   bool stopped_ = false;
+  std::array<bool, kNumJoints> torque_enable_ = [] {
+    std::array<bool, kNumJoints> on{};
+    on.fill(true);
+    return on;
+  }();
 };
 
 }  // namespace weaver::sim

@@ -29,12 +29,14 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cc.in
 
 list(APPEND SIM_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/scenario.cc
+  ${CMAKE_CURRENT_LIST_DIR}/fault_campaign.cc
   ${CMAKE_CURRENT_LIST_DIR}/terrain.cc
   ${CMAKE_CURRENT_LIST_DIR}/grass.cc
   ${CMAKE_CURRENT_LIST_DIR}/render.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cc)
 list(APPEND SIM_TEST_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/scenario_test.cc
+  ${CMAKE_CURRENT_LIST_DIR}/fault_campaign_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/terrain_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/grass_test.cc
   ${CMAKE_CURRENT_LIST_DIR}/render_test.cc)

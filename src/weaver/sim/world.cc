@@ -367,7 +367,8 @@ std::array<double, kNumJoints> World::joint_positions() const {
 bool World::fallen() const {
   const Pose3 X = X_WB();
   const double tilt = std::acos(std::clamp(X.linear()(2, 2), -1.0, 1.0));
-  return tilt > config_.fall.max_tilt || body_height() < config_.fall.min_body_height;
+  return tilt > config_.fall.max_tilt ||
+         (!fall_by_tilt_only_ && body_height() < config_.fall.min_body_height);
 }
 
 double World::body_height() const {

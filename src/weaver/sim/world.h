@@ -108,6 +108,9 @@ class World {
   void EnableServoTorque(int i);
   /// Writes Torque Disable on servo i (JointIndex): it delivers no torque until enabled.
   void DisableServoTorque(int i);
+  /// Judges a fall by the tilt alone (true) or also by fall.min_body_height (false, the
+  /// default): a robot that sits down on purpose has its body low without having fallen.
+  void SetFallByTiltOnly(bool tilt_only) { fall_by_tilt_only_ = tilt_only; }
   /// Power at the battery during the last physics step.
   const PowerBreakdown& power() const { return power_; }
   /// Total mass from the loaded model [kg].
@@ -137,6 +140,7 @@ class World {
 
   model::RobotModel robot_;
   SimConfig config_;
+  bool fall_by_tilt_only_ = false;
   Terrain terrain_;
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;

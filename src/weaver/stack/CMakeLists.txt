@@ -1,9 +1,9 @@
 weaver_add_module(stack
-  SOURCES controller.cc
+  SOURCES controller.cc faults.cc supervisor.cc fault_injector.cc
   PUBLIC_DEPS weaver::estimation weaver::control weaver::navigation weaver::adaptation
               weaver::perception weaver::gait weaver::kinematics weaver::model weaver::common)
 
 weaver_add_test(stack_test
-  SOURCES controller_test.cc
+  SOURCES controller_test.cc supervisor_test.cc fault_injector_test.cc
   DEPS weaver::stack
   LABELS unit)

@@ -22,6 +22,21 @@ bool Finite(const std::array<double, N>& a) {
 
 bool Finite(const Eigen::Quaterniond& q) { return q.coeffs().allFinite(); }
 
+bool UsesCamera(adaptation::AdaptationMode mode) {
+  return mode == adaptation::AdaptationMode::kExteroceptive ||
+         mode == adaptation::AdaptationMode::kCombined;
+}
+
+// The adaptation used while the camera is lost: proprioception in place of the camera modes.
+adaptation::AdaptationConfig ProprioceptiveFallback(adaptation::AdaptationConfig config) {
+  if (UsesCamera(config.mode)) config.mode = adaptation::AdaptationMode::kProprioceptive;
+  return config;
+}
+
+// Time the safe stop holds the sitting goals before it turns torque off [s] (chosen: the
+// servos' position loop settles within it at the sit ramp's speed).
+constexpr double kSitSettle = 0.5;
+
 PerLeg<Vec3> StanceFeet(const model::RobotModel& model) {
   PerLeg<Vec3> p;
   for (LegId leg : kAllLegs) p[leg] = model.p_BF_stance(leg);
@@ -38,7 +53,16 @@ Controller::Controller(const StackConfig& config, const model::RobotModel& model
       proprio_(config.proprioceptive),
       extero_(std::make_unique<perception::ExteroceptivePerception>(config.exteroceptive)),
       terrain_map_(config.terrain_map),
-      inclination_(std::make_unique<control::InclinationController>(config.inclination, model)) {
+      inclination_(std::make_unique<control::InclinationController>(config.inclination, model)),
+      supervisor_(config.controller, model, UsesCamera(config.adaptation.mode)),
+      proprio_fallback_(ProprioceptiveFallback(config.adaptation)) {
+  const auto sitting = kinematics::SittingGoals(config.robot, config.controller.sit_height);
+  if (!sitting) {
+    throw ConfigError("controller config", {"controller.sit_height: value '" +
+                                            std::to_string(config.controller.sit_height) +
+                                            "' puts the nominal footholds out of the legs' reach"});
+  }
+  sitting_goals_ = *sitting;
   for (auto& imp : impedance_)
     imp = std::make_unique<control::ImpedanceController>(config.impedance);
   // Standing posture: nominal stance, feet oriented as the inclination controller does on
@@ -68,19 +92,30 @@ void Controller::SetInitialPose(const estimation::PoseEstimate& initial) {
   odometry_started_ = true;
 }
 
-bool Controller::MeasurementsValid(const Measurements& m) const {
-  return std::isfinite(m.t) && Finite(m.imu.q_WI) && m.imu.omega_I.allFinite() &&
-         Finite(m.joints.q) && Finite(m.joints.tau);
-}
-
 ControllerStatus Controller::Update(const Measurements& m, double dt) {
   ++faults_.ticks;
-  if (!MeasurementsValid(m) || !(dt > 0.0)) {
-    ++faults_.nan_rejected;
+  const double joint_stamp = std::min(m.joints.stamp[0], m.joints.stamp[1]);
+  if (m.t - joint_stamp > config_.controller.stale_timeout) ++faults_.stale_joints;
+  if (m.t - m.imu.stamp > config_.controller.stale_timeout) ++faults_.stale_imu;
+  // Supervise: faults decide what this tick may do.
+  const SupervisorDecision& decision = supervisor_.Update(m);
+  if (decision.safe_stop) {
+    SafeStop(m.t);
+    return ControllerStatus::kStopping;
+  }
+  if (decision.reject_tick || !(dt > 0.0)) {
+    if (decision.reject_tick && decision.out_of_range) {
+      ++faults_.out_of_range_rejected;
+    } else {
+      ++faults_.nan_rejected;
+    }
     return ControllerStatus::kRejected;  // hold the last goals
   }
-  const std::uint64_t faults_before =
-      faults_.stale_joints + faults_.stale_imu + faults_.invalid_pose;
+  data_.camera_fallback = decision.camera_fallback;
+  data_.gyro_from_attitude = decision.gyro_from_attitude;
+  if (decision.camera_fallback) ++faults_.camera_fallback_ticks;
+  if (decision.gyro_from_attitude) ++faults_.gyro_replaced_ticks;
+  const std::uint64_t invalid_before = faults_.invalid_pose;
   Estimate(m);
   Assess();
   Navigate();
@@ -92,22 +127,47 @@ ControllerStatus Controller::Update(const Measurements& m, double dt) {
   Comply(dt);
   SolveLegs();
   commands_.stamp = m.t;
-  const std::uint64_t faults_after =
-      faults_.stale_joints + faults_.stale_imu + faults_.invalid_pose;
-  return faults_after == faults_before ? ControllerStatus::kOk : ControllerStatus::kDegraded;
+  const bool degraded = faults_.invalid_pose != invalid_before || decision.camera_fallback ||
+                        decision.gyro_from_attitude;
+  return degraded ? ControllerStatus::kDegraded : ControllerStatus::kOk;
 }
 
-// Estimate: sensor freshness, attitude, the per-leg state of (1), the navigation pose.
+// The safe stop: from the goals of the last good tick straight to the sitting goals over
+// controller.sit_time, a short hold, then torque off. Needs no measurement.
+void Controller::SafeStop(double t) {
+  ++faults_.safe_stop_ticks;
+  if (stop_start_ < 0.0 || !std::isfinite(stop_start_)) {
+    stop_start_ = std::isfinite(t) ? t : data_.t;
+    stop_from_ = commands_.q_goal;
+    data_.safe_stop = true;
+    data_.walking = false;
+  }
+  const double elapsed = (std::isfinite(t) ? t : data_.t) - stop_start_;
+  const double a = std::clamp(elapsed / config_.controller.sit_time, 0.0, 1.0);
+  for (std::size_t i = 0; i < commands_.q_goal.size(); ++i) {
+    commands_.q_goal[i] = stop_from_[i] + a * (sitting_goals_[i] - stop_from_[i]);
+  }
+  commands_.safe_stop = true;
+  if (elapsed >= config_.controller.sit_time + kSitSettle) {
+    commands_.torque_enable.fill(false);
+    stopped_ = true;
+  }
+  if (std::isfinite(t)) {
+    commands_.stamp = t;
+    data_.t = t;
+  }
+}
+
+// Estimate: attitude, the per-leg state of (1), the navigation pose.
 void Controller::Estimate(const Measurements& m) {
-  const double joint_stamp = std::min(m.joints.stamp[0], m.joints.stamp[1]);
-  if (m.t - joint_stamp > config_.controller.stale_timeout) ++faults_.stale_joints;
-  if (m.t - m.imu.stamp > config_.controller.stale_timeout) ++faults_.stale_imu;
   data_.t = m.t;
   const RollPitchYaw rpy = ToRollPitchYaw(m.imu.q_WI.toRotationMatrix());
   data_.roll = rpy.roll;
   data_.pitch = rpy.pitch;
   data_.imu_yaw = rpy.yaw;
-  data_.omega_B = m.imu.omega_I;  // IMU axes are those of B
+  // IMU axes are those of B; a gyro the supervisor distrusts is replaced by the attitude's rate.
+  data_.omega_B =
+      data_.gyro_from_attitude ? supervisor_.decision().omega_from_attitude : m.imu.omega_I;
   estimation::ComputeLegStates(model_, m.joints.q, m.joints.tau, &data_.legs);
   EstimatePose(m);
 }
@@ -206,7 +266,8 @@ void Controller::Perceive() {
 
 // Adapt: (19)-(22) in the configured mode.
 void Controller::Adapt() {
-  data_.adaptation = adaptation::Adapt(config_.adaptation, data_.terrain);
+  data_.adaptation = adaptation::Adapt(
+      data_.camera_fallback ? proprio_fallback_ : config_.adaptation, data_.terrain);
 }
 
 // Stride: reference foot tips in B (9). Before walking, stand.
@@ -370,11 +431,17 @@ void Controller::SolveLegs() {
 const perception::ExteroceptiveResult& Controller::ProcessStereoFrame(const StereoFrame& frame) {
   const model::StereoIntrinsics& k = model_.camera_intrinsics();
   ++faults_.stereo_frames;
+  if (data_.safe_stop) return last_frame_;
+  if (!supervisor_.OnStereoFrame(frame.stamp, data_.t)) {
+    ++faults_.stereo_frozen;  // a stuck camera: the same pair again, not entered in the map
+    return last_frame_;
+  }
   if (frame.left == nullptr || frame.right == nullptr || frame.width != k.width ||
       frame.height != k.height) {
     ++faults_.stereo_rejected;
     ++faults_.stereo_invalid;
     last_frame_ = perception::ExteroceptiveResult{};
+    supervisor_.OnStereoResult(false, data_.t);
     return last_frame_;
   }
   const perception::StereoImages images{frame.left, frame.right, frame.channels, frame.bottom_up};
@@ -386,6 +453,7 @@ const perception::ExteroceptiveResult& Controller::ProcessStereoFrame(const Ster
   } else {
     ++faults_.stereo_invalid;
   }
+  supervisor_.OnStereoResult(last_frame_.valid, data_.t);
   return last_frame_;
 }
 

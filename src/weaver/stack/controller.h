@@ -4,6 +4,9 @@
 ///
 /// Update() (control rate) runs named stages over one ControllerData, as mj_forward runs its
 /// stages over mjData:
+///   Supervise     fault detection and responses (stack/supervisor.h): a lost camera falls
+///                 back to proprioception, a lost IMU or bus or a servo error sits the robot
+///                 down and turns torque off (the safe stop), bad readings hold the goals
 ///   Estimate      attitude from the IMU, per-leg q, p_BF, J, foot force (1) (estimation/),
 ///                 body pose from the selected odometry (controller.odometry)
 ///   Assess        stability margin (NESM, Hirose et al. 2001) of the measured stance feet;
@@ -43,6 +46,7 @@
 #include "weaver/perception/terrain_map.h"
 #include "weaver/stack/measurements.h"
 #include "weaver/stack/stack_config.h"
+#include "weaver/stack/supervisor.h"
 
 namespace weaver::control {
 class ImpedanceController;
@@ -66,12 +70,17 @@ struct ControllerFaults {
   /// Of those, ticks where the aligned orientation did not reach the foot target exactly: the
   /// nearest reachable orientation on the way to the vertical tarsus was used instead.
   std::uint64_t orientation_fallback = 0;
-  std::uint64_t impedance_clamped = 0;   ///< impedance deflections that hit max_deflection
-  std::uint64_t impedance_rejected = 0;  ///< impedance updates with a non-finite force
-  std::uint64_t stereo_frames = 0;       ///< camera frames processed
-  std::uint64_t stereo_invalid = 0;      ///< frames whose estimate was flagged invalid
-  std::uint64_t stereo_rejected = 0;     ///< frames whose size did not match the intrinsics
-  std::uint64_t nesm_slowdown = 0;       ///< ticks walked slower because of a low NESM
+  std::uint64_t impedance_clamped = 0;      ///< impedance deflections that hit max_deflection
+  std::uint64_t impedance_rejected = 0;     ///< impedance updates with a non-finite force
+  std::uint64_t stereo_frames = 0;          ///< camera frames processed
+  std::uint64_t stereo_invalid = 0;         ///< frames whose estimate was flagged invalid
+  std::uint64_t stereo_rejected = 0;        ///< frames whose size did not match the intrinsics
+  std::uint64_t nesm_slowdown = 0;          ///< ticks walked slower because of a low NESM
+  std::uint64_t out_of_range_rejected = 0;  ///< ticks rejected for an out-of-range reading
+  std::uint64_t stereo_frozen = 0;          ///< frames not used: their stamp did not advance
+  std::uint64_t camera_fallback_ticks = 0;  ///< ticks on proprioception for a lost camera
+  std::uint64_t gyro_replaced_ticks = 0;    ///< ticks with the gyro replaced by the attitude
+  std::uint64_t safe_stop_ticks = 0;        ///< ticks of the safe stop (sitting down)
 
   /// The single field list: summary.json's fault map and any other listing are generated
   /// from it (names are part of the JSON contract).
@@ -93,6 +102,11 @@ struct ControllerFaults {
     v("stereo_invalid", stereo_invalid);
     v("stereo_rejected", stereo_rejected);
     v("nesm_slowdown", nesm_slowdown);
+    v("out_of_range_rejected", out_of_range_rejected);
+    v("stereo_frozen", stereo_frozen);
+    v("camera_fallback_ticks", camera_fallback_ticks);
+    v("gyro_replaced_ticks", gyro_replaced_ticks);
+    v("safe_stop_ticks", safe_stop_ticks);
   }
 };
 
@@ -101,6 +115,7 @@ enum class ControllerStatus {
   kOk,        ///< goals computed from fresh measurements
   kDegraded,  ///< goals computed, but some data was stale or the pose invalid (see faults)
   kRejected,  ///< non-finite measurements or dt <= 0: the last goals are held
+  kStopping,  ///< the safe stop is sitting the robot down (or has turned torque off)
 };
 
 /// Name of a ControllerStatus for logs ("ok", "degraded", "rejected").
@@ -112,6 +127,8 @@ constexpr std::string_view ControllerStatusName(ControllerStatus s) {
       return "degraded";
     case ControllerStatus::kRejected:
       return "rejected";
+    case ControllerStatus::kStopping:
+      return "stopping";
   }
   return "unknown";
 }
@@ -119,6 +136,10 @@ constexpr std::string_view ControllerStatusName(ControllerStatus s) {
 /// Everything one tick computes, stage by stage (the mjData of the controller). Read-only to
 /// users through Controller::data(); each stage writes only its own block.
 struct ControllerData {
+  // Supervise.
+  bool camera_fallback = false;     ///< a lost camera: perception on proprioception only
+  bool gyro_from_attitude = false;  ///< the gyro is not trusted: rates from the attitude
+  bool safe_stop = false;           ///< the safe stop is under way or done
   // Estimate.
   double t = 0.0;                       ///< robot clock of the tick [s]
   double roll = 0.0;                    ///< body roll from the IMU [rad] (R_WB z-y-x)
@@ -206,11 +227,15 @@ class Controller {
   const model::RobotModel& model() const { return model_; }
   /// The last waypoint has been reached.
   bool finished() const { return data_.path.finished; }
+  /// The safe stop has sat the robot down and turned torque off: nothing more to do.
+  bool stopped() const { return stopped_; }
+  /// The fault monitor: its event log and the reason of a safe stop.
+  const Supervisor& supervisor() const { return supervisor_; }
   /// Joint goals of the nominal standing posture (also the output before the first tick).
   const std::array<double, kNumJoints>& standing_goals() const { return standing_goals_; }
 
  private:
-  bool MeasurementsValid(const Measurements& m) const;
+  void SafeStop(double t);
   void Estimate(const Measurements& m);
   void EstimatePose(const Measurements& m);
   void Assess();
@@ -242,6 +267,12 @@ class Controller {
   std::array<double, kNumJoints> standing_goals_{};
   ControllerData data_;
   ControllerFaults faults_;
+  Supervisor supervisor_;
+  adaptation::AdaptationConfig proprio_fallback_;   ///< adaptation while the camera is lost
+  std::array<double, kNumJoints> sitting_goals_{};  ///< controller.sit_height
+  std::array<double, kNumJoints> stop_from_{};      ///< goals when the safe stop began
+  double stop_start_ = -1.0;
+  bool stopped_ = false;
   double walk_start_ = -1.0;
   double nesm_running_min_ = 0.0;   ///< lowest NESM since the last tripod switch [m]
   bool nesm_step_started_ = false;  ///< a step (tripod switch to tripod switch) is under way

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "weaver/common/angles.h"
+#include "weaver/kinematics/leg_kinematics.h"
 
 // Counts heap allocations of this test binary, to check that Update() allocates nothing.
 // The replacement pair is malloc/free based on purpose; GCC cannot see that both are replaced.
@@ -130,9 +131,11 @@ TEST_F(ControllerTest, StaleJointDataIsCounted) {
   robot_.m.t = 1.0;
   robot_.m.imu.stamp = 1.0;
   robot_.m.joints.stamp = {0.5, 1.0};  // one bus lagging is enough
-  EXPECT_EQ(c.Update(robot_.m, kDt), ControllerStatus::kDegraded);
+  // Counted, and a bus that old is lost: the safe stop begins.
+  EXPECT_EQ(c.Update(robot_.m, kDt), ControllerStatus::kStopping);
   EXPECT_EQ(c.faults().stale_joints, 1u);
   EXPECT_EQ(c.faults().stale_imu, 0u);
+  EXPECT_EQ(c.supervisor().stop_reason(), Detection::kBusLost);
 }
 
 TEST_F(ControllerTest, WithoutAnyPoseSourceTheRobotStands) {
@@ -140,7 +143,9 @@ TEST_F(ControllerTest, WithoutAnyPoseSourceTheRobotStands) {
   c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
   robot_.m.joints.q = c.standing_goals();
   robot_.m.external_pose.available = false;
-  robot_.m.t = 2.0;  // past startup
+  robot_.m.t = 2.0;  // past startup, with fresh sensors
+  robot_.m.imu.stamp = 2.0;
+  robot_.m.joints.stamp = {2.0, 2.0};
   EXPECT_EQ(c.Update(robot_.m, kDt), ControllerStatus::kDegraded);
   EXPECT_EQ(c.faults().invalid_pose, 1u);
   EXPECT_FALSE(c.data().walking);
@@ -222,6 +227,51 @@ TEST_F(ControllerTest, StereoFrameOfTheWrongSizeIsRejected) {
   EXPECT_EQ(c.faults().stereo_frames, 1u);
   EXPECT_EQ(c.faults().stereo_rejected, 1u);
   EXPECT_FALSE(c.last_frame().valid);
+}
+
+TEST_F(ControllerTest, ALostImuSitsTheRobotDownThenTurnsTorqueOff) {
+  Controller c(config_, model_);
+  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
+  robot_.m.joints.q = c.standing_goals();
+  for (int i = 0; i < 200; ++i) {
+    c.Update(robot_.m, kDt);
+    robot_.Advance(c);
+  }
+  ASSERT_TRUE(c.data().walking);
+  const double lost = robot_.m.imu.stamp;
+  const auto sitting = kinematics::SittingGoals(config_.robot, config_.controller.sit_height);
+  ASSERT_TRUE(sitting.has_value());
+  long allocations = 0;
+  double stop_began = -1.0;
+  while (!c.stopped() && robot_.m.t < 10.0) {
+    const long before = g_allocations.load();
+    const ControllerStatus status = c.Update(robot_.m, kDt);
+    allocations += g_allocations.load() - before;
+    if (status == ControllerStatus::kStopping && stop_began < 0.0) stop_began = robot_.m.t;
+    // Torque stays on until the robot sits.
+    if (!c.stopped()) {
+      ASSERT_TRUE(c.commands().torque_enable[0]);
+    }
+    robot_.Advance(c);
+    robot_.m.imu.stamp = lost;  // no IMU sample since
+  }
+  ASSERT_TRUE(c.stopped());
+  EXPECT_EQ(allocations, 0);
+  EXPECT_NEAR(stop_began - lost, config_.controller.stale_timeout, 2.0 * kDt);
+  EXPECT_EQ(c.supervisor().stop_reason(), Detection::kImuLost);
+  EXPECT_TRUE(c.data().safe_stop);
+  EXPECT_TRUE(c.commands().safe_stop);
+  for (std::size_t i = 0; i < c.commands().q_goal.size(); ++i) {
+    EXPECT_NEAR(c.commands().q_goal[i], (*sitting)[i], 1e-12) << "joint " << i;
+    EXPECT_FALSE(c.commands().torque_enable[i]);
+  }
+  // The ramp took sit_time plus the settling hold.
+  EXPECT_NEAR(robot_.m.t - stop_began, config_.controller.sit_time + 0.5, 2.0 * kDt);
+}
+
+TEST_F(ControllerTest, AnUnreachableSitHeightIsAConfigError) {
+  config_.controller.sit_height = 0.45;
+  EXPECT_THROW(Controller(config_, model_), ConfigError);
 }
 
 TEST_F(ControllerTest, UpdateAllocatesNothing) {

@@ -108,6 +108,9 @@ struct JointCommands {
     return on;
   }();
   double stamp = 0.0;  ///< robot clock when the commands were computed [s]
+  /// The controller is sitting the robot down on purpose, or has stopped it (its safe stop):
+  /// a simulator then judges a fall by the tilt alone, since the body is meant to go down.
+  bool safe_stop = false;
 };
 
 }  // namespace weaver::stack

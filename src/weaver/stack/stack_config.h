@@ -31,6 +31,28 @@ struct ControllerConfig {
   double nesm_slow_below = 0.008;
   /// Lowest factor on the walking speed the NESM rule applies [-] (chosen).
   double nesm_min_speed_scale = 0.5;
+  // Supervise (stack/supervisor.h): fault detection and responses (issue 14).
+  /// Without a valid stereo frame this long, a camera mode falls back to proprioceptive
+  /// perception [s]. Chosen: five frame periods of the 5 Hz camera.
+  double camera_timeout = 1.0;
+  /// Gyro residual against the attitude's rate, low-passed over gyro_bias_window, beyond which
+  /// the gyro is not trusted [rad/s]. Chosen: 15 times the 3DM-GX3-25's in-run bias stability
+  /// (0.2 deg/s, LORD MicroStrain 3DM-GX3-25 datasheet), above the attitude's noise.
+  double gyro_bias_limit = 0.05;
+  double gyro_bias_window = 0.5;  ///< time constant of that low-pass [s] (chosen)
+  /// Battery data older than this counts as a lost power sensor [s]: ten periods of its 20 Hz.
+  double power_timeout = 0.5;
+  /// A joint reading further than this outside its limits is a sensor fault [rad]. Chosen: the
+  /// servos cannot get there (the backends clamp goals to the limits), whereas an overshoot of
+  /// a few degrees under load can.
+  double out_of_range_margin = 0.2;
+  /// Servo errors (overload, overheating, voltage, torque dropped) and dead legs stop the robot
+  /// safely. Off: they are logged only.
+  bool stop_on_servo_error = true;
+  /// Body origin above the foot tips when the safe stop has sat the robot down [m], as
+  /// hardware safety.sit_height (half the body's 0.04 m thickness: the belly on the ground).
+  double sit_height = 0.02;
+  double sit_time = 3.0;  ///< ramp of the safe stop from the present goals to sitting [s]
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -48,6 +70,21 @@ struct ControllerConfig {
              "walk slower when the last step's NESM fell below this (0: off; chosen)"});
     v.Field("nesm_min_speed_scale", nesm_min_speed_scale,
             {"-", {0.05, 1.0}, "lowest speed factor of the NESM rule (chosen)"});
+    v.Field("camera_timeout", camera_timeout,
+            {"s", {0.05, 60.0}, "no valid stereo frame this long: proprioceptive fallback"});
+    v.Field("gyro_bias_limit", gyro_bias_limit,
+            {"rad/s", {0.001, 10.0}, "gyro vs attitude rate residual that distrusts the gyro"});
+    v.Field("gyro_bias_window", gyro_bias_window,
+            {"s", {0.01, 10.0}, "low-pass time constant of the gyro residual"});
+    v.Field("power_timeout", power_timeout,
+            {"s", {0.01, 60.0}, "battery data older than this: power sensor lost"});
+    v.Field("out_of_range_margin", out_of_range_margin,
+            {"rad", {0.0, 3.0}, "joint reading this far outside its limits: sensor fault"});
+    v.Field("stop_on_servo_error", stop_on_servo_error,
+            {"-", {}, "servo errors and dead legs stop the robot safely"});
+    v.Field("sit_height", sit_height,
+            {"m", {0.0, 0.5}, "body origin above the foot tips after a safe stop"});
+    v.Field("sit_time", sit_time, {"s", {0.1, 30.0}, "ramp of the safe stop to sitting"});
   }
 };
 

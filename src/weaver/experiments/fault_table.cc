@@ -1,0 +1,196 @@
+#include "weaver/experiments/fault_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "weaver/experiments/text_file.h"
+
+namespace weaver::experiments {
+
+namespace {
+
+using json = nlohmann::json;
+
+std::string Fmt(const char* f, double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), f, x);
+  return buf;
+}
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecord>& records,
+                            const std::vector<EntryState>& states) {
+  json cases = json::array();
+  for (const std::string& set : campaign.sets) {
+    int runs = 0, injected = 0, detected = 0, up = 0, finished = 0, stopped = 0, crashes = 0,
+        lost = 0;
+    bool stop_expected = false;
+    std::set<std::string> kinds;
+    std::map<std::string, int> responses;
+    std::vector<double> reactions;
+    json run_list = json::array();
+    for (std::size_t i = 0; i < campaign.entries.size(); ++i) {
+      const CampaignEntry& e = campaign.entries[i];
+      if (e.set != set) continue;
+      ++runs;
+      if (states[i] == EntryState::kFailed) ++crashes;
+      const RunRecord& r = records[i];
+      if (!r.summary) {
+        ++lost;
+        run_list.push_back({{"id", e.id}, {"outcome", nullptr}, {"error", r.error}});
+        continue;
+      }
+      const RunSummary& s = *r.summary;
+      bool all_started = !s.injected_faults.empty();
+      bool all_detected = !s.injected_faults.empty();
+      for (const InjectedFaultSummary& f : s.injected_faults) {
+        kinds.insert(f.kind);
+        stop_expected |= f.mandates_stop;
+        if (f.started_s < 0.0) {
+          all_started = false;
+          continue;
+        }
+        if (!f.detected) all_detected = false;
+        if (f.detected) reactions.push_back(f.reaction_s);
+        ++responses[f.response];
+      }
+      injected += all_started ? 1 : 0;
+      detected += all_started && all_detected ? 1 : 0;
+      up += s.outcome != RunOutcome::kFell && s.outcome != RunOutcome::kFailed ? 1 : 0;
+      finished += s.finished() ? 1 : 0;
+      stopped += s.outcome == RunOutcome::kStopped ? 1 : 0;
+      run_list.push_back({{"id", e.id},
+                          {"outcome", OutcomeName(s.outcome)},
+                          {"message", s.message},
+                          {"distance_m", s.distance_m},
+                          {"injected_faults", json::parse(ToJson(s)).at("injected_faults")}});
+    }
+    std::string response = "none";
+    int best = 0;
+    for (const auto& [name, n] : responses) {
+      if (n > best) {
+        best = n;
+        response = name;
+      }
+    }
+    double mean = 0.0, max = 0.0;
+    for (double x : reactions) {
+      mean += x / static_cast<double>(reactions.size());
+      max = std::max(max, x);
+    }
+    const bool ok = crashes == 0 && lost == 0 && injected == runs && detected == injected &&
+                    up == runs && (stop_expected ? stopped == runs : true);
+    std::string kind_list;
+    for (const auto& k : kinds) kind_list += (kind_list.empty() ? "" : "+") + k;
+    cases.push_back({{"case", set},
+                     {"kinds", kind_list},
+                     {"runs", runs},
+                     {"injected", injected},
+                     {"detected", detected},
+                     {"stayed_up", up},
+                     {"finished", finished},
+                     {"stopped_safely", stopped},
+                     {"stop_mandated", stop_expected},
+                     {"crashes", crashes},
+                     {"lost", lost},
+                     {"reaction_s_mean", reactions.empty() ? json(nullptr) : json(mean)},
+                     {"reaction_s_max", reactions.empty() ? json(nullptr) : json(max)},
+                     {"response", response},
+                     {"as_expected", ok},
+                     {"runs_detail", run_list}});
+  }
+  json j = {
+      {"scenario", campaign.scenario}, {"runs_per_case", campaign.runs_per_set}, {"cases", cases}};
+  return j.dump(2) + "\n";
+}
+
+std::string FaultTableMarkdown(const std::string& faults_json) {
+  const json j = json::parse(faults_json);
+  std::string t =
+      "| case | injected | detected | stayed up | finished | stopped safely | crashes | lost | "
+      "reaction [s] mean / max | response | as expected |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : j.at("cases")) {
+    const int runs = c.at("runs").get<int>();
+    auto frac = [&](const char* key) {
+      return std::to_string(c.at(key).get<int>()) + "/" + std::to_string(runs);
+    };
+    const std::string reaction = c.at("reaction_s_mean").is_null()
+                                     ? "-"
+                                     : Fmt("%.2f", c.at("reaction_s_mean").get<double>()) + " / " +
+                                           Fmt("%.2f", c.at("reaction_s_max").get<double>());
+    t += "| " + c.at("case").get<std::string>() +
+         (c.at("stop_mandated").get<bool>() ? " (stop)" : "") + " | " + frac("injected") + " | " +
+         frac("detected") + " | " + frac("stayed_up") + " | " + frac("finished") + " | " +
+         frac("stopped_safely") + " | " + std::to_string(c.at("crashes").get<int>()) + " | " +
+         std::to_string(c.at("lost").get<int>()) + " | " + reaction + " | " +
+         c.at("response").get<std::string>() + " | " +
+         (c.at("as_expected").get<bool>() ? "yes" : "**no**") + " |\n";
+  }
+  return t;
+}
+
+void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign,
+                      const std::vector<RunRecord>& records, const std::vector<EntryState>& states,
+                      const std::string& note) {
+  const std::string text = AggregateFaults(campaign, records, states);
+  const std::string table = FaultTableMarkdown(text);
+  WriteAtomically(dir / "faults.json", text);
+  WriteAtomically(dir / "faults.md",
+                  "Fault campaign on " + campaign.scenario + ", " +
+                      std::to_string(campaign.runs_per_set) +
+                      " runs per case (simulation; faults injected at the robot interface). "
+                      "\"(stop)\": the fault mandates a safe stop.\n\n" +
+                      table + (note.empty() ? "" : "\n" + note + "\n"));
+  std::string html =
+      "<!doctype html><meta charset=utf-8><title>Fault campaign</title>"
+      "<style>body{font-family:sans-serif}td,th{border:1px solid #ccc;padding:2px 6px}"
+      "table{border-collapse:collapse}</style><h1>Fault campaign: " +
+      Escape(campaign.scenario) +
+      "</h1><p>Simulation (MuJoCo), faults injected at the robot "
+      "interface; " +
+      std::to_string(campaign.runs_per_set) + " runs per case.</p><table>";
+  const json j = json::parse(text);
+  html +=
+      "<tr><th>case<th>kinds<th>injected<th>detected<th>stayed up<th>finished<th>stopped "
+      "safely<th>crashes<th>lost<th>reaction mean [s]<th>response<th>as expected</tr>";
+  for (const auto& c : j.at("cases")) {
+    html += "<tr><td>" + Escape(c.at("case").get<std::string>()) + "<td>" +
+            Escape(c.at("kinds").get<std::string>());
+    for (const char* k :
+         {"injected", "detected", "stayed_up", "finished", "stopped_safely", "crashes", "lost"}) {
+      html += "<td>" + std::to_string(c.at(k).get<int>());
+    }
+    html +=
+        "<td>" +
+        (c.at("reaction_s_mean").is_null() ? std::string("-")
+                                           : Fmt("%.3f", c.at("reaction_s_mean").get<double>())) +
+        "<td>" + Escape(c.at("response").get<std::string>()) + "<td>" +
+        (c.at("as_expected").get<bool>() ? "yes" : "<b>no</b>") + "</tr>";
+  }
+  html += "</table>" + (note.empty() ? "" : "<p>" + Escape(note) + "</p>") + "\n";
+  WriteAtomically(dir / "report.html", html);
+  std::printf("%s", table.c_str());
+}
+
+}  // namespace weaver::experiments
