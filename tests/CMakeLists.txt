@@ -6,12 +6,12 @@ if(TARGET weaver)
     experiment_survives_crash experiment_resume_after_kill bad_set_override
     bad_calibration_data
     calibrate_fits_shipped_tuples run_leg_inertial_odometry experiment_variants
-    run_interrupted_by_signal run_with_faults experiment_faults_campaign)
+    run_interrupted_by_signal run_with_faults experiment_faults_campaign run_disk_full)
   foreach(case ${_cli_cases})
     add_test(NAME cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh ${case}
                      $<TARGET_FILE:weaver> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 600)
+    set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 77)
   endforeach()
   # A real single-node Slurm cluster on this machine; skipped (exit 77) where it cannot start.
   add_test(NAME cli.slurm_campaign

@@ -262,13 +262,25 @@ PY
     expect_exit 2 "$weaver" run --scenario "$tmp/bad2.yaml" --mode proprioceptive --out "$tmp/bad"
     expect_err "faults[0].kind: value 'gremlins' is not one of"
     ;;
+  run_disk_full)
+    # A full disk ends the run with exit 1 naming the file and the reason, and leaves no
+    # half-written file. Needs a small tmpfs (root); skipped (77) where it cannot be mounted.
+    mkdir -p "$tmp/full"
+    mount -t tmpfs -o size=200k tmpfs "$tmp/full" 2> /dev/null || { echo "SKIP: cannot mount a tmpfs"; exit 77; }
+    trap 'umount "$tmp/full" 2> /dev/null; rm -rf "$tmp"' EXIT
+    expect_exit 1 "$weaver" run --scenario "$src/tests/data/flat_1m.yaml" --mode proprioceptive \
+      --no-progress --out "$tmp/full/r"
+    expect_err "cannot write $tmp/full/r/"
+    expect_err "No space left on device"
+    ! ls -A "$tmp/full/r" | grep -qE '\.(tmp|partial)$' || fail "a half-written file was left: $(ls "$tmp/full/r")"
+    ;;
   experiment_faults_campaign)
     # `weaver experiment --faults FILE`: the campaign table, in JSON and Markdown.
     printf 'scenario: %s\nmode: proprioceptive\ncases:\n  - {name: power, faults: [{kind: power_loss, at: 2.0}]}\n  - {name: imu, faults: [{kind: imu_dropout, at: 2.0}]}\n' \
       "$src/tests/data/flat_1m.yaml" > "$tmp/faults.yaml"
     expect_exit 0 "$weaver" experiment --faults "$tmp/faults.yaml" --runs 1 --jobs 2 --out "$tmp/fc"
     grep -q '^| power | 1/1 | 1/1 | 1/1 | 1/1 | 0/1 | 0 | 0 |' "$tmp/fc/faults.md" || { cat "$tmp/fc/faults.md"; fail "power row"; }
-    grep -q '^| imu (stop) | 1/1 | 1/1 | 1/1 | 0/1 | 1/1 | 0 | 0 | 0.10 / 0.10 | safe_stop | yes |' "$tmp/fc/faults.md" ||
+    grep -q '^| imu (stop) | 1/1 | 1/1 | 1/1 | 0/1 | 1/1 | 0 | 0 | 0.10 / 0.10 | safe_stop | 0.10 / 0.10 | yes |' "$tmp/fc/faults.md" ||
       { cat "$tmp/fc/faults.md"; fail "imu row"; }
     grep -q '"as_expected": true' "$tmp/fc/faults.json" || fail "faults.json"
     [ -s "$tmp/fc/report.html" ] || fail "no report"

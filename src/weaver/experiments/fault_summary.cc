@@ -62,16 +62,19 @@ void AddFaultSummary(const stack::Controller& controller,
           f.detected_as = stack::DetectionName(e.what);
           f.reaction_s = std::max(0.0, Micro(e.t - f.started_s));
           f.response = stack::ResponseName(e.response);
+          f.response_s = f.reaction_s;
         }
         if (e.response == stack::Response::kSafeStop ||
             e.response == stack::Response::kProprioceptive) {
           f.response = stack::ResponseName(e.response);
+          f.response_s = std::max(0.0, Micro(e.t - f.started_s));
           break;
         }
       }
       if (sup.decision().safe_stop && sup.stop_time() + 1e-6 >= f.started_s &&
           sup.stop_time() <= until && f.detected) {
         f.response = "safe_stop";
+        f.response_s = std::max(0.0, Micro(sup.stop_time() - f.started_s));
       }
     }
     summary->injected_faults.push_back(f);

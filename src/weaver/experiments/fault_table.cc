@@ -48,6 +48,7 @@ std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecor
     std::set<std::string> kinds;
     std::map<std::string, int> responses;
     std::vector<double> reactions;
+    std::vector<double> responded;
     json run_list = json::array();
     for (std::size_t i = 0; i < campaign.entries.size(); ++i) {
       const CampaignEntry& e = campaign.entries[i];
@@ -71,7 +72,10 @@ std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecor
           continue;
         }
         if (!f.detected) all_detected = false;
-        if (f.detected) reactions.push_back(f.reaction_s);
+        if (f.detected) {
+          reactions.push_back(f.reaction_s);
+          responded.push_back(f.response_s);
+        }
         ++responses[f.response];
       }
       injected += all_started ? 1 : 0;
@@ -93,11 +97,17 @@ std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecor
         response = name;
       }
     }
-    double mean = 0.0, max = 0.0;
-    for (double x : reactions) {
-      mean += x / static_cast<double>(reactions.size());
-      max = std::max(max, x);
-    }
+    const auto mean_max = [](const std::vector<double>& xs) {
+      double mean = 0.0;
+      double max = 0.0;
+      for (double x : xs) {
+        mean += x / static_cast<double>(xs.size());
+        max = std::max(max, x);
+      }
+      return std::pair{mean, max};
+    };
+    const auto [mean, max] = mean_max(reactions);
+    const auto [r_mean, r_max] = mean_max(responded);
     const bool ok = crashes == 0 && lost == 0 && injected == runs && detected == injected &&
                     up == runs && (stop_expected ? stopped == runs : true);
     std::string kind_list;
@@ -115,6 +125,8 @@ std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecor
                      {"lost", lost},
                      {"reaction_s_mean", reactions.empty() ? json(nullptr) : json(mean)},
                      {"reaction_s_max", reactions.empty() ? json(nullptr) : json(max)},
+                     {"response_s_mean", responded.empty() ? json(nullptr) : json(r_mean)},
+                     {"response_s_max", responded.empty() ? json(nullptr) : json(r_max)},
                      {"response", response},
                      {"as_expected", ok},
                      {"runs_detail", run_list}});
@@ -128,23 +140,26 @@ std::string FaultTableMarkdown(const std::string& faults_json) {
   const json j = json::parse(faults_json);
   std::string t =
       "| case | injected | detected | stayed up | finished | stopped safely | crashes | lost | "
-      "reaction [s] mean / max | response | as expected |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "detected after [s] mean / max | response | responded after [s] mean / max | "
+      "as expected |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : j.at("cases")) {
     const int runs = c.at("runs").get<int>();
     auto frac = [&](const char* key) {
       return std::to_string(c.at(key).get<int>()) + "/" + std::to_string(runs);
     };
-    const std::string reaction = c.at("reaction_s_mean").is_null()
-                                     ? "-"
-                                     : Fmt("%.2f", c.at("reaction_s_mean").get<double>()) + " / " +
-                                           Fmt("%.2f", c.at("reaction_s_max").get<double>());
+    const auto pair = [&](const char* mean, const char* max) {
+      return c.at(mean).is_null() ? std::string("-")
+                                  : Fmt("%.2f", c.at(mean).get<double>()) + " / " +
+                                        Fmt("%.2f", c.at(max).get<double>());
+    };
     t += "| " + c.at("case").get<std::string>() +
          (c.at("stop_mandated").get<bool>() ? " (stop)" : "") + " | " + frac("injected") + " | " +
          frac("detected") + " | " + frac("stayed_up") + " | " + frac("finished") + " | " +
          frac("stopped_safely") + " | " + std::to_string(c.at("crashes").get<int>()) + " | " +
-         std::to_string(c.at("lost").get<int>()) + " | " + reaction + " | " +
-         c.at("response").get<std::string>() + " | " +
+         std::to_string(c.at("lost").get<int>()) + " | " +
+         pair("reaction_s_mean", "reaction_s_max") + " | " + c.at("response").get<std::string>() +
+         " | " + pair("response_s_mean", "response_s_max") + " | " +
          (c.at("as_expected").get<bool>() ? "yes" : "**no**") + " |\n";
   }
   return t;
@@ -173,7 +188,8 @@ void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign
   const json j = json::parse(text);
   html +=
       "<tr><th>case<th>kinds<th>injected<th>detected<th>stayed up<th>finished<th>stopped "
-      "safely<th>crashes<th>lost<th>reaction mean [s]<th>response<th>as expected</tr>";
+      "safely<th>crashes<th>lost<th>detected after, mean [s]<th>response<th>responded "
+      "after, mean [s]<th>as expected</tr>";
   for (const auto& c : j.at("cases")) {
     html += "<tr><td>" + Escape(c.at("case").get<std::string>()) + "<td>" +
             Escape(c.at("kinds").get<std::string>());
@@ -186,7 +202,9 @@ void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign
         (c.at("reaction_s_mean").is_null() ? std::string("-")
                                            : Fmt("%.3f", c.at("reaction_s_mean").get<double>())) +
         "<td>" + Escape(c.at("response").get<std::string>()) + "<td>" +
-        (c.at("as_expected").get<bool>() ? "yes" : "<b>no</b>") + "</tr>";
+        (c.at("response_s_mean").is_null() ? std::string("-")
+                                           : Fmt("%.3f", c.at("response_s_mean").get<double>())) +
+        "<td>" + (c.at("as_expected").get<bool>() ? "yes" : "<b>no</b>") + "</tr>";
   }
   html += "</table>" + (note.empty() ? "" : "<p>" + Escape(note) + "</p>") + "\n";
   WriteAtomically(dir / "report.html", html);

@@ -298,6 +298,12 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   }
   // Soak (issue 14 item 7): --laps walks the course there and back (1: once).
   controller.SetPath(navigation::LapWaypoints(terrain.waypoints, request.laps));
+  if (request.laps > 1) {
+    summary.approximations.push_back(
+        "laps: " + std::to_string(request.laps) +
+        " passes there and back; distance_m, velocity_mean and CoT count net progress along x, "
+        "so they do not measure the walk (a soak run: read memory and tick times instead)");
+  }
   controller.SetInitialPose(StartPose(robot.world()));
 
   LoopOptions options;

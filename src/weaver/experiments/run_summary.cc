@@ -156,6 +156,7 @@ std::string ToJson(const RunSummary& s) {
                         {"detected_as", f.detected_as},
                         {"reaction_s", Num(f.reaction_s)},
                         {"response", f.response},
+                        {"response_s", Num(f.response_s)},
                         {"mandates_stop", f.mandates_stop}});
   }
   j["injected_faults"] = injected;
@@ -243,6 +244,7 @@ RunSummary RunSummaryFromJson(const std::string& text) {
       x.detected_as = f.value("detected_as", "");
       x.reaction_s = NumOr(f, "reaction_s");
       x.response = f.value("response", "");
+      x.response_s = NumOr(f, "response_s", -1.0);
       x.mandates_stop = f.value("mandates_stop", false);
       s.injected_faults.push_back(x);
     }

@@ -80,6 +80,9 @@ struct InjectedFaultSummary {
   std::string detected_as;     ///< the first such detection
   double reaction_s = -1.0;    ///< detection time minus start [s] (-1: not detected)
   std::string response;        ///< what the controller did ("safe_stop" if it stopped for it)
+  /// When the response began, after the start [s]: the safe stop or the fallback may come
+  /// after the first detection (-1: not detected).
+  double response_s = -1.0;
   bool mandates_stop = false;  ///< the fault leaves no safe way to go on (stack::MandatesStop)
 };
 

@@ -1,5 +1,7 @@
 #include "weaver/experiments/text_file.h"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -19,10 +21,19 @@ std::string ReadText(const fs::path& path) {
 void WriteAtomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::trunc);
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    if (!out) {
+      // Say why (a full disk, no permission), and leave no half-written file behind.
+      const int why = errno;
+      out.close();
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      throw std::runtime_error("cannot write " + path.string() +
+                               (why != 0 ? ": " + std::string(std::strerror(why)) : ""));
+    }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
