@@ -133,6 +133,17 @@ PY
     [ "$(stat -c %Y "$tmp/e/runs/non-adaptive-seed1/summary.json")" = "$first" ] || fail "a finished run was rerun"
     expect_err "3 of 3 runs have results"
     python3 -c "import json,sys; e=json.load(open(sys.argv[1])); assert e['sets']['non-adaptive']['attempted']==3, e['sets']" "$tmp/e/experiment.json" || fail "aggregate"
+    # ... and the resumed campaign's figures are those of one that was never killed.
+    expect_exit 0 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" --modes non-adaptive \
+      --runs 3 --jobs 2 --max-time 3 --out "$tmp/f"
+    python3 - "$tmp/e/experiment.json" "$tmp/f/experiment.json" <<'PY' || fail "resumed figures differ from an uninterrupted campaign"
+import json, sys
+def figures(path):
+    runs = json.load(open(path))["run_list"]
+    return sorted((r["seed"], r["outcome"], r["distance_m"], r["cot_mean"]) for r in runs)
+a, b = figures(sys.argv[1]), figures(sys.argv[2])
+assert a == b, (a, b)
+PY
     ;;
   bad_set_override)
     expect_exit 2 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \

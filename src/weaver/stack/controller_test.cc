@@ -269,6 +269,28 @@ TEST_F(ControllerTest, ALostImuSitsTheRobotDownThenTurnsTorqueOff) {
   EXPECT_NEAR(robot_.m.t - stop_began, config_.controller.sit_time + 0.5, 2.0 * kDt);
 }
 
+TEST_F(ControllerTest, ALostCameraHandsTheAdaptationToProprioception) {
+  config_.adaptation.mode = adaptation::AdaptationMode::kExteroceptive;
+  Controller c(config_, model_);
+  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
+  robot_.m.joints.q = c.standing_goals();
+  adaptation::AdaptationConfig proprio = config_.adaptation;
+  proprio.mode = adaptation::AdaptationMode::kProprioceptive;
+  double fell_back = -1.0;
+  for (int i = 0; i < 300; ++i) {  // no frame at all
+    c.Update(robot_.m, kDt);
+    if (c.data().camera_fallback && fell_back < 0.0) fell_back = robot_.m.t;
+    robot_.Advance(c);
+  }
+  EXPECT_NEAR(fell_back, config_.controller.camera_timeout, 2.0 * kDt);
+  const adaptation::AdaptationOutput want = adaptation::Adapt(proprio, c.data().terrain);
+  EXPECT_DOUBLE_EQ(c.data().adaptation.c_virt, want.c_virt);
+  EXPECT_DOUBLE_EQ(c.data().adaptation.f_stride, want.f_stride);
+  EXPECT_DOUBLE_EQ(c.data().adaptation.h_stride, want.h_stride);
+  EXPECT_GT(c.faults().camera_fallback_ticks, 0u);
+  EXPECT_FALSE(c.data().safe_stop);
+}
+
 TEST_F(ControllerTest, AnUnreachableSitHeightIsAConfigError) {
   config_.controller.sit_height = 0.45;
   EXPECT_THROW(Controller(config_, model_), ConfigError);
