@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "weaver/experiments/report.h"
 #include "weaver/experiments/text_file.h"
 
 namespace weaver::experiments {
@@ -19,21 +20,6 @@ std::string Fmt(const char* f, double x) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), f, x);
   return buf;
-}
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -181,7 +167,7 @@ void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign
       "<!doctype html><meta charset=utf-8><title>Fault campaign</title>"
       "<style>body{font-family:sans-serif}td,th{border:1px solid #ccc;padding:2px 6px}"
       "table{border-collapse:collapse}</style><h1>Fault campaign: " +
-      Escape(campaign.scenario) +
+      HtmlEscape(campaign.scenario) +
       "</h1><p>Simulation (MuJoCo), faults injected at the robot "
       "interface; " +
       std::to_string(campaign.runs_per_set) + " runs per case.</p><table>";
@@ -191,8 +177,8 @@ void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign
       "safely<th>crashes<th>lost<th>detected after, mean [s]<th>response<th>responded "
       "after, mean [s]<th>as expected</tr>";
   for (const auto& c : j.at("cases")) {
-    html += "<tr><td>" + Escape(c.at("case").get<std::string>()) + "<td>" +
-            Escape(c.at("kinds").get<std::string>());
+    html += "<tr><td>" + HtmlEscape(c.at("case").get<std::string>()) + "<td>" +
+            HtmlEscape(c.at("kinds").get<std::string>());
     for (const char* k :
          {"injected", "detected", "stayed_up", "finished", "stopped_safely", "crashes", "lost"}) {
       html += "<td>" + std::to_string(c.at(k).get<int>());
@@ -201,12 +187,12 @@ void WriteFaultReport(const std::filesystem::path& dir, const Campaign& campaign
         "<td>" +
         (c.at("reaction_s_mean").is_null() ? std::string("-")
                                            : Fmt("%.3f", c.at("reaction_s_mean").get<double>())) +
-        "<td>" + Escape(c.at("response").get<std::string>()) + "<td>" +
+        "<td>" + HtmlEscape(c.at("response").get<std::string>()) + "<td>" +
         (c.at("response_s_mean").is_null() ? std::string("-")
                                            : Fmt("%.3f", c.at("response_s_mean").get<double>())) +
         "<td>" + (c.at("as_expected").get<bool>() ? "yes" : "<b>no</b>") + "</tr>";
   }
-  html += "</table>" + (note.empty() ? "" : "<p>" + Escape(note) + "</p>") + "\n";
+  html += "</table>" + (note.empty() ? "" : "<p>" + HtmlEscape(note) + "</p>") + "\n";
   WriteAtomically(dir / "report.html", html);
   std::printf("%s", table.c_str());
 }

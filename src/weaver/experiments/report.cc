@@ -24,21 +24,6 @@ std::string Fmt(double v, int digits = 2) {
   return buf;
 }
 
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
-
 /// Per-run, per-bin accumulation of a quantity along x.
 template <class PerBin>
 BinnedSeries Bin(const std::vector<const Timeseries*>& runs, double x_end, double bin,
@@ -98,13 +83,13 @@ std::string LineChart(const std::string& title, const std::string& y_label,
   std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
                     Fmt(H, 0) + "' font-family='sans-serif' font-size='11'>";
   svg += "<text x='" + Fmt(W / 2, 0) + "' y='16' text-anchor='middle' font-size='13'>" +
-         Escape(title) + "</text>";
+         HtmlEscape(title) + "</text>";
   for (const auto& s : segs) {
     svg += "<line x1='" + Fmt(px(s.x_begin), 1) + "' y1='" + Fmt(T, 0) + "' x2='" +
            Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) +
            "' stroke='#bbb' stroke-dasharray='3,3'/>";
     svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T - 3, 0) +
-           "' text-anchor='middle' fill='#777'>" + Escape(s.name) + "</text>";
+           "' text-anchor='middle' fill='#777'>" + HtmlEscape(s.name) + "</text>";
   }
   // Axes and ticks.
   svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(H - B, 0) + "' x2='" + Fmt(W - R, 0) + "' y2='" +
@@ -123,7 +108,7 @@ std::string LineChart(const std::string& title, const std::string& y_label,
   svg += "<text x='" + Fmt(W / 2, 0) + "' y='" + Fmt(H - 6, 0) +
          "' text-anchor='middle'>x along the course [m]</text>";
   svg += "<text x='14' y='" + Fmt(H / 2, 0) + "' transform='rotate(-90 14 " + Fmt(H / 2, 0) +
-         ")' text-anchor='middle'>" + Escape(y_label) + "</text>";
+         ")' text-anchor='middle'>" + HtmlEscape(y_label) + "</text>";
   int legend = 0;
   for (const auto& s : series) {
     const auto& d = s.data;
@@ -156,7 +141,8 @@ std::string LineChart(const std::string& title, const std::string& y_label,
     svg += "<line x1='" + Fmt(lx, 0) + "' y1='" + Fmt(ly - 4, 0) + "' x2='" + Fmt(lx + 20, 0) +
            "' y2='" + Fmt(ly - 4, 0) + "' stroke='" + s.color + "' stroke-width='2'" +
            (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
-    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + Escape(s.name) + "</text>";
+    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + HtmlEscape(s.name) +
+           "</text>";
   }
   return svg + "</svg>";
 }
@@ -208,7 +194,7 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
   const double W = cell * static_cast<double>(segs.size()) + 20;
   std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
                     Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
-  svg += "<text x='10' y='14' font-size='13'>" + Escape(title) + "</text>";
+  svg += "<text x='10' y='14' font-size='13'>" + HtmlEscape(title) + "</text>";
   // Common scale: the largest 2-sigma extent over all modes and segments.
   double ext_a = 0.5, ext_r = 5.0;
   std::map<std::string, std::vector<PhaseStats>> stats;
@@ -230,7 +216,7 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
     svg += "<line x1='" + Fmt(cx - cell / 2 + 5, 0) + "' y1='" + Fmt(cy, 0) + "' x2='" +
            Fmt(cx + cell / 2 - 5, 0) + "' y2='" + Fmt(cy, 0) + "' stroke='#eee'/>";
     svg += "<text x='" + Fmt(cx, 0) + "' y='" + Fmt(H - 6, 0) + "' text-anchor='middle'>" +
-           Escape(segs[k].name) + "</text>";
+           HtmlEscape(segs[k].name) + "</text>";
     for (std::size_t m = 0; m < modes.size(); ++m) {
       const PhaseStats& p = stats[modes[m]][k];
       if (p.n < 2) continue;
@@ -251,7 +237,7 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
     }
   }
   svg += "<text x='" + Fmt(W - 10, 0) +
-         "' y='14' text-anchor='end' fill='#555'>axes: " + Escape(angle) + " &#177;" +
+         "' y='14' text-anchor='end' fill='#555'>axes: " + HtmlEscape(angle) + " &#177;" +
          Fmt(ext_a, 1) + " deg, rate &#177;" + Fmt(ext_r, 1) + " deg/s</text>";
   return svg + "</svg>";
 }
@@ -259,8 +245,8 @@ std::string EllipseChart(const std::string& title, const std::string& angle,
 std::string Legend(const std::vector<std::string>& modes) {
   std::string html = "<p>";
   for (std::size_t m = 0; m < modes.size(); ++m) {
-    html += "<span style='color:" + kColors[m % kColors.size()] + "'>&#9632; " + Escape(modes[m]) +
-            "</span> &nbsp; ";
+    html += "<span style='color:" + kColors[m % kColors.size()] + "'>&#9632; " +
+            HtmlEscape(modes[m]) + "</span> &nbsp; ";
   }
   return html + "</p>";
 }
@@ -321,7 +307,7 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
   for (const auto& mode : modes) {
     if (!j["sets"].contains(mode) || !j["sets"][mode].contains("physics")) continue;
     const auto& phys = j["sets"][mode]["physics"];
-    html += "<h3>" + Escape(mode) +
+    html += "<h3>" + HtmlEscape(mode) +
             "</h3><table><tr><th>segment</th><th>toe strikes/m</th><th>stumbles/m</th>"
             "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>joint torque RMS [N m]</th>"
             "<th>trips</th>"
@@ -334,7 +320,7 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
       if (!phys.contains(name) || phys[name].is_null()) continue;
       const auto& p = phys[name];
       const auto& w = p["power_w"];
-      html += "<tr><td>" + Escape(name) + "</td><td>" + Fmt(num(p["toe_strikes_per_m"]), 1) +
+      html += "<tr><td>" + HtmlEscape(name) + "</td><td>" + Fmt(num(p["toe_strikes_per_m"]), 1) +
               "</td><td>" + Fmt(num(p["stumbles_per_m"]), 1) + "</td><td>" +
               Fmt(1e3 * num(p["slip_speed"]), 1) + "</td><td>" +
               Fmt(100.0 * num(p["torque_limit_share"]), 2) + "</td><td>" +
@@ -353,6 +339,21 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
 }
 
 }  // namespace
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
+}
 
 BinnedSeries BinShare(const std::vector<const Timeseries*>& runs, const std::string& column,
                       double value, double x_end, double bin) {
@@ -403,26 +404,27 @@ std::string BuildReportHtml(const ReportInput& in) {
   }
 
   std::string html =
-      "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + Escape(in.title) +
+      "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + HtmlEscape(in.title) +
       "</title><style>body{font-family:sans-serif;margin:24px;max-width:920px}"
       "table{border-collapse:collapse;margin:8px 0 16px}td,th{border:1px solid #ccc;"
       "padding:3px 8px;text-align:right}th{background:#f4f4f4}td:first-child{text-align:left}"
       ".note{color:#8a5a00}</style></head><body>";
-  html += "<h1>" + Escape(in.title) + "</h1>";
-  for (const auto& note : in.notes) html += "<p class='note'>" + Escape(note) + "</p>";
-  html += "<p>Raw results: <a href='" + Escape(in.raw_json_href) + "'>" + Escape(in.raw_json_href) +
-          "</a></p>";
+  html += "<h1>" + HtmlEscape(in.title) + "</h1>";
+  for (const auto& note : in.notes) html += "<p class='note'>" + HtmlEscape(note) + "</p>";
+  html += "<p>Raw results: <a href='" + HtmlEscape(in.raw_json_href) + "'>" +
+          HtmlEscape(in.raw_json_href) + "</a></p>";
 
   // The robot on each segment, and every run's 3D replay.
   if (!in.pictures.empty() || !in.pictures_note.empty()) {
     html += "<h2>The robot on each segment</h2>";
-    if (!in.pictures_note.empty()) html += "<p class='note'>" + Escape(in.pictures_note) + "</p>";
+    if (!in.pictures_note.empty())
+      html += "<p class='note'>" + HtmlEscape(in.pictures_note) + "</p>";
     html += "<div style='display:flex;flex-wrap:wrap;gap:8px'>";
     for (const auto& pic : in.pictures) {
       html += "<figure style='margin:0;width:300px'><img style='width:300px' alt='segment " +
-              Escape(pic.segment) + "' src='data:image/png;base64," +
+              HtmlEscape(pic.segment) + "' src='data:image/png;base64," +
               EncodeBase64(pic.png.data(), pic.png.size()) +
-              "'><figcaption style='font-size:12px'>" + Escape(pic.caption) +
+              "'><figcaption style='font-size:12px'>" + HtmlEscape(pic.caption) +
               "</figcaption></figure>";
     }
     html += "</div>";
@@ -430,8 +432,8 @@ std::string BuildReportHtml(const ReportInput& in) {
   if (!in.run_links.empty()) {
     html += "<h2>Watch the runs (3D replay in the browser)</h2><p>";
     for (const auto& link : in.run_links) {
-      html += "<a href='" + Escape(link.href) + "'>" + Escape(link.label) + "</a> (" +
-              Escape(link.outcome) + ") &nbsp; ";
+      html += "<a href='" + HtmlEscape(link.href) + "'>" + HtmlEscape(link.label) + "</a> (" +
+              HtmlEscape(link.outcome) + ") &nbsp; ";
     }
     html += "</p>";
   }
@@ -440,13 +442,13 @@ std::string BuildReportHtml(const ReportInput& in) {
   html +=
       "<h2>Sets</h2><table><tr><th>mode</th><th>finished / runs</th><th>fell</th>"
       "<th>CoT mean</th><th>CoT std</th><th>velocity [m/s]</th><th>CoT reduction vs " +
-      Escape(baseline) + " [%]</th></tr>";
+      HtmlEscape(baseline) + " [%]</th></tr>";
   for (const auto& mode : modes) {
     const auto& s = j["sets"][mode];
     auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
     const double red =
         j["reductions"].contains(mode) ? num(j["reductions"][mode]["cot_pct"]) : kNaN;
-    html += "<tr><td>" + Escape(mode) + "</td><td>" + std::to_string(s["finished"].get<int>()) +
+    html += "<tr><td>" + HtmlEscape(mode) + "</td><td>" + std::to_string(s["finished"].get<int>()) +
             " / " + std::to_string(s["attempted"].get<int>()) + "</td><td>" +
             std::to_string(s["fell"].get<int>()) + "</td><td>" + Fmt(num(s["cot_mean"])) +
             "</td><td>" + Fmt(num(s["cot_std"])) + "</td><td>" + Fmt(num(s["velocity_mean"]), 3) +
@@ -459,23 +461,23 @@ std::string BuildReportHtml(const ReportInput& in) {
       "<h2>Segments crossed</h2><p>Over every run that crossed the segment, finished or not "
       "(a run stuck later still measured it): runs, CoT, RMS of the 30 joint torques and the "
       "servos' copper loss, mean &plusmn; std; the change against " +
-      Escape(baseline) + " in %. Aligned-foot fallback over stance ticks per set: ";
+      HtmlEscape(baseline) + " in %. Aligned-foot fallback over stance ticks per set: ";
   for (const auto& mode : modes) {
     const auto& fb = j["sets"][mode]["alignment_fallback_pct"];
     if (fb.is_null() || fb["mean"].is_null()) continue;
-    html += Escape(mode) + " " + Fmt(fb["mean"].get<double>(), 2) + " &plusmn; " +
+    html += HtmlEscape(mode) + " " + Fmt(fb["mean"].get<double>(), 2) + " &plusmn; " +
             Fmt(fb["std"].is_null() ? kNaN : fb["std"].get<double>(), 2) + " %; ";
   }
   html += "</p><table><tr><th>segment</th>";
   for (const auto& mode : modes) {
-    html += "<th>" + Escape(mode) +
+    html += "<th>" + HtmlEscape(mode) +
             " runs</th><th>CoT</th><th>torque RMS [N m]</th>"
             "<th>copper [W]</th>";
     if (mode != baseline) html += "<th>&Delta;CoT [%]</th><th>&Delta;torque [%]</th>";
   }
   html += "</tr>";
   for (const auto& seg : in.segments) {
-    html += "<tr><td>" + Escape(seg.name) + "</td>";
+    html += "<tr><td>" + HtmlEscape(seg.name) + "</td>";
     auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
     const auto& base = j["sets"][baseline]["crossed"];
     for (const auto& mode : modes) {
@@ -507,14 +509,14 @@ std::string BuildReportHtml(const ReportInput& in) {
   // Table 3/4 style per adaptive set.
   for (const auto& mode : modes) {
     if (!j["reductions"].contains(mode)) continue;
-    html += "<h2>Performance criteria: " + Escape(mode) + " vs " + Escape(baseline) +
+    html += "<h2>Performance criteria: " + HtmlEscape(mode) + " vs " + HtmlEscape(baseline) +
             " (Tables 3/4 style)</h2><table><tr><th>segment</th><th>CoT reduction [%]</th>"
             "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
     for (const auto& seg : in.segments) {
       const auto& r = j["reductions"][mode]["segments"];
       if (!r.contains(seg.name)) continue;
       auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
-      html += "<tr><td>" + Escape(seg.name) + "</td><td>" + Fmt(num(r[seg.name]["cot_pct"])) +
+      html += "<tr><td>" + HtmlEscape(seg.name) + "</td><td>" + Fmt(num(r[seg.name]["cot_pct"])) +
               "</td><td>" + Fmt(num(r[seg.name]["s_roll"])) + "</td><td>" +
               Fmt(num(r[seg.name]["s_pitch"])) + "</td></tr>";
     }
@@ -590,8 +592,8 @@ std::string BuildReportHtml(const ReportInput& in) {
       " over all finished runs.</p>";
   html += EllipseChart("roll", "roll", "roll_rate", modes, by_mode, in.segments);
   html += EllipseChart("pitch", "pitch", "pitch_rate", modes, by_mode, in.segments);
-  html += "<p>Raw results: <a href='" + Escape(in.raw_json_href) + "'>" + Escape(in.raw_json_href) +
-          "</a></p></body></html>\n";
+  html += "<p>Raw results: <a href='" + HtmlEscape(in.raw_json_href) + "'>" +
+          HtmlEscape(in.raw_json_href) + "</a></p></body></html>\n";
   return html;
 }
 

@@ -11,6 +11,9 @@
 
 namespace weaver::experiments {
 
+/// `s` with <, > and & escaped for HTML text.
+std::string HtmlEscape(const std::string& s);
+
 struct ReportRun {
   std::string mode;
   int seed = 0;
