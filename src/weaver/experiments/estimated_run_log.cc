@@ -8,7 +8,10 @@
 namespace weaver::experiments {
 
 EstimatedRunLog::EstimatedRunLog(std::vector<SegmentSpan> spans, double log_rate, double mass)
-    : spans_(std::move(spans)), log_period_(1.0 / log_rate), mass_(mass) {}
+    : spans_(std::move(spans)),
+      log_period_(1.0 / log_rate),
+      mass_(mass),
+      recorder_(RecorderOptions{{}, 0, spans_, mass_}) {}
 
 void EstimatedRunLog::Tick(const stack::Measurements& m, const stack::Controller& controller) {
   const stack::ControllerData& c = controller.data();
@@ -51,13 +54,13 @@ void EstimatedRunLog::Tick(const stack::Measurements& m, const stack::Controller
 }
 
 void EstimatedRunLog::Summarise(const stack::Controller& controller, RunSummary* summary) const {
-  const std::vector<MetricSample>& samples = recorder_.samples();
+  const MetricAccumulator& metrics = recorder_.metrics();
   summary->time_s = time_s_;
   summary->distance_m = have_last_ ? controller.data().pose.p_WB.x() - start_p_.x() : 0.0;
-  summary->cot_mean = power_seen_ ? AveragedCot(samples, mass_) : std::nan("");
-  const double walk_time = samples.size() >= 2 ? samples.back().t - samples.front().t : 0.0;
-  summary->velocity_mean = walk_time > 0 ? (samples.back().x - samples.front().x) / walk_time : 0.0;
-  summary->segments = ComputeSegmentMetrics(samples, spans_, mass_);
+  summary->cot_mean = power_seen_ ? metrics.cot_mean() : std::nan("");
+  const double walk_time = metrics.count() >= 2 ? metrics.last().t - metrics.first().t : 0.0;
+  summary->velocity_mean = walk_time > 0 ? (metrics.last().x - metrics.first().x) / walk_time : 0.0;
+  summary->segments = metrics.segment_metrics();
   if (!power_seen_) {
     for (SegmentMetrics& s : summary->segments) s.cot_mean = std::nan("");
   }

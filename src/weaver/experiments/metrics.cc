@@ -1,7 +1,9 @@
 #include "weaver/experiments/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "weaver/common/types.h"
 
@@ -18,15 +20,87 @@ double Mean(const std::vector<double>& v) {
 }
 }  // namespace
 
-double AveragedCot(const std::vector<MetricSample>& samples, double mass) {
-  if (samples.size() < 2) return kNaN;
-  double power_sum = 0.0;
-  for (const auto& s : samples) power_sum += s.power;
-  const double mean_power = power_sum / static_cast<double>(samples.size());
-  const double dt = samples.back().t - samples.front().t;
-  const double dx = samples.back().x - samples.front().x;
+MetricAccumulator::MetricAccumulator(std::vector<SegmentSpan> segments, double mass)
+    : segments_(std::move(segments)), mass_(mass), per_segment_(segments_.size()) {}
+
+void MetricAccumulator::Running::Add(const MetricSample& s) {
+  if (n == 0) first = s;
+  last = s;
+  ++n;
+  const double k = static_cast<double>(n);
+  power += s.power;
+  // Welford's update of the mean and the sum of squared deviations.
+  const double d_roll = s.roll - roll_mean;
+  roll_mean += d_roll / k;
+  roll_m2 += d_roll * (s.roll - roll_mean);
+  const double d_pitch = s.pitch - pitch_mean;
+  pitch_mean += d_pitch / k;
+  pitch_m2 += d_pitch * (s.pitch - pitch_mean);
+  r_e += s.r_e;
+  h_e += s.h_e;
+  r_p += s.r_p;
+  h_p += s.h_p;
+  c_virt += s.c_virt;
+  f_stride += s.f_stride;
+  h_stride += s.h_stride;
+}
+
+double MetricAccumulator::Running::Cot(double mass) const {
+  if (n < 2) return kNaN;
+  const double mean_power = power / static_cast<double>(n);
+  const double dt = last.t - first.t;
+  const double dx = last.x - first.x;
   if (dt <= 0.0 || dx <= 1e-6) return kNaN;
   return mean_power / (mass * kGravity * dx / dt);
+}
+
+void MetricAccumulator::Add(const MetricSample& s) {
+  x_min_ = all_.n == 0 ? s.x : std::min(x_min_, s.x);
+  x_max_ = all_.n == 0 ? s.x : std::max(x_max_, s.x);
+  all_.Add(s);
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    if (s.x >= segments_[i].x_begin && s.x < segments_[i].x_end) per_segment_[i].Add(s);
+  }
+}
+
+double MetricAccumulator::cot_mean() const { return all_.Cot(mass_); }
+
+std::vector<SegmentMetrics> MetricAccumulator::segment_metrics() const {
+  std::vector<SegmentMetrics> result;
+  result.reserve(segments_.size());
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    const SegmentSpan& seg = segments_[i];
+    const Running& r = per_segment_[i];
+    SegmentMetrics m;
+    m.name = seg.name;
+    m.cot_mean = kNaN;
+    if (r.n >= 2) {
+      const double n = static_cast<double>(r.n);
+      m.visited = true;
+      m.time_s = r.last.t - r.first.t;
+      m.distance_m = r.last.x - r.first.x;
+      // Crossed: some sample before the segment and some after it.
+      m.crossed = x_min_ < seg.x_begin + 0.05 && x_max_ >= seg.x_end;
+      m.cot_mean = r.Cot(mass_);
+      m.var_roll = r.roll_m2 / n;
+      m.var_pitch = r.pitch_m2 / n;
+      m.r_e_mean = r.r_e / n;
+      m.h_e_mean = r.h_e / n;
+      m.r_p_mean = r.r_p / n;
+      m.h_p_mean = r.h_p / n;
+      m.c_virt_mean = r.c_virt / n;
+      m.f_stride_mean = r.f_stride / n;
+      m.h_stride_mean = r.h_stride / n;
+    }
+    result.push_back(m);
+  }
+  return result;
+}
+
+double AveragedCot(const std::vector<MetricSample>& samples, double mass) {
+  MetricAccumulator acc({}, mass);
+  for (const auto& s : samples) acc.Add(s);
+  return acc.cot_mean();
 }
 
 double Variance(const std::vector<double>& values) {
@@ -40,54 +114,9 @@ double Variance(const std::vector<double>& values) {
 std::vector<SegmentMetrics> ComputeSegmentMetrics(const std::vector<MetricSample>& samples,
                                                   const std::vector<SegmentSpan>& segments,
                                                   double mass) {
-  std::vector<SegmentMetrics> result;
-  result.reserve(segments.size());
-  for (const auto& seg : segments) {
-    SegmentMetrics m;
-    m.name = seg.name;
-    std::vector<MetricSample> in;
-    for (const auto& s : samples) {
-      if (s.x >= seg.x_begin && s.x < seg.x_end) in.push_back(s);
-    }
-    if (in.size() >= 2) {
-      m.visited = true;
-      m.time_s = in.back().t - in.front().t;
-      m.distance_m = in.back().x - in.front().x;
-      // Crossed: some sample before the segment and some after it.
-      bool before = false, after = false;
-      for (const auto& s : samples) {
-        before = before || s.x < seg.x_begin + 0.05;
-        after = after || s.x >= seg.x_end;
-      }
-      m.crossed = before && after;
-      m.cot_mean = AveragedCot(in, mass);
-      std::vector<double> roll, pitch, r_e, h_e, r_p, h_p, c, f, h;
-      for (const auto& s : in) {
-        roll.push_back(s.roll);
-        pitch.push_back(s.pitch);
-        r_e.push_back(s.r_e);
-        h_e.push_back(s.h_e);
-        r_p.push_back(s.r_p);
-        h_p.push_back(s.h_p);
-        c.push_back(s.c_virt);
-        f.push_back(s.f_stride);
-        h.push_back(s.h_stride);
-      }
-      m.var_roll = Variance(roll);
-      m.var_pitch = Variance(pitch);
-      m.r_e_mean = Mean(r_e);
-      m.h_e_mean = Mean(h_e);
-      m.r_p_mean = Mean(r_p);
-      m.h_p_mean = Mean(h_p);
-      m.c_virt_mean = Mean(c);
-      m.f_stride_mean = Mean(f);
-      m.h_stride_mean = Mean(h);
-    } else {
-      m.cot_mean = kNaN;
-    }
-    result.push_back(m);
-  }
-  return result;
+  MetricAccumulator acc(segments, mass);
+  for (const auto& s : samples) acc.Add(s);
+  return acc.segment_metrics();
 }
 
 double PercentReductionOfVariance(double var_adaptive, double var_baseline) {

@@ -44,6 +44,44 @@ struct SegmentMetrics {
   double c_virt_mean = 0.0, f_stride_mean = 0.0, h_stride_mean = 0.0;
 };
 
+/// (23)-(24) from samples added one at a time, in memory that does not grow with the run (a
+/// soak walks for hours): AveragedCot and ComputeSegmentMetrics of the same samples, to
+/// rounding (running means and Welford variances instead of two passes).
+class MetricAccumulator {
+ public:
+  /// Metrics per segment of `segments` (none: the whole run only) for a robot of `mass` [kg].
+  explicit MetricAccumulator(std::vector<SegmentSpan> segments = {}, double mass = 1.0);
+  /// One sample, in time order.
+  void Add(const MetricSample& s);
+  /// Samples so far.
+  std::size_t count() const { return all_.n; }
+  /// The first and the last sample (zeros before the first).
+  const MetricSample& first() const { return all_.first; }
+  const MetricSample& last() const { return all_.last; }
+  /// AveragedCot of all samples (NaN as there).
+  double cot_mean() const;
+  /// ComputeSegmentMetrics of all samples.
+  std::vector<SegmentMetrics> segment_metrics() const;
+
+ private:
+  // Running sums of one segment (or of the whole run).
+  struct Running {
+    std::size_t n = 0;
+    MetricSample first, last;
+    double power = 0.0;
+    double roll_mean = 0.0, roll_m2 = 0.0, pitch_mean = 0.0, pitch_m2 = 0.0;
+    double r_e = 0.0, h_e = 0.0, r_p = 0.0, h_p = 0.0, c_virt = 0.0, f_stride = 0.0, h_stride = 0.0;
+    void Add(const MetricSample& s);
+    double Cot(double mass) const;
+  };
+  std::vector<SegmentSpan> segments_;
+  double mass_;
+  Running all_;
+  std::vector<Running> per_segment_;
+  double x_min_ = 0.0;  ///< lowest x of any sample (for "crossed")
+  double x_max_ = 0.0;  ///< highest x of any sample
+};
+
 /// Averaged cost of transport (23) over samples: (1/n sum P_i) / (m g dx/dt). Returns NaN when
 /// the robot made no forward progress.
 double AveragedCot(const std::vector<MetricSample>& samples, double mass);

@@ -53,6 +53,65 @@ TEST(MetricsTest, SegmentsSplitByPositionWithVarianceOfSine) {
   EXPECT_TRUE(std::isnan(segs[2].cot_mean));
 }
 
+// The running sums agree with a direct two-pass computation over each segment's samples, on
+// a walk that wanders back and forth across segment borders (a soak's laps).
+TEST(MetricsTest, RunningMetricsEqualTwoPassOnes) {
+  std::vector<MetricSample> samples;
+  std::uint32_t state = 7;
+  auto uniform = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / 16777216.0;
+  };
+  for (int k = 0; k < 3000; ++k) {
+    MetricSample s;
+    s.t = 0.05 * k;
+    s.x = 1.5 + 1.4 * std::sin(0.002 * k) + 0.01 * uniform();
+    s.power = 100.0 + 50.0 * uniform();
+    s.roll = 0.05 * (uniform() - 0.5) + 0.3;  // offset: the variance's cancellation test
+    s.pitch = 0.02 * uniform();
+    s.r_e = uniform();
+    s.h_stride = 0.05 + 0.01 * uniform();
+    samples.push_back(s);
+  }
+  const std::vector<SegmentSpan> spans = {{"A", 0.0, 1.0}, {"B", 1.0, 2.0}, {"C", 2.0, 5.0}};
+  const std::vector<SegmentMetrics> got = ComputeSegmentMetrics(samples, spans, 10.3);
+  ASSERT_EQ(got.size(), spans.size());
+  constexpr double kTol = 1e-12;  // rounding of running vs two-pass sums
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    std::vector<MetricSample> in;
+    std::vector<double> roll, pitch;
+    double r_e = 0.0, h_stride = 0.0;
+    for (const auto& s : samples) {
+      if (s.x < spans[i].x_begin || s.x >= spans[i].x_end) continue;
+      in.push_back(s);
+      roll.push_back(s.roll);
+      pitch.push_back(s.pitch);
+      r_e += s.r_e;
+      h_stride += s.h_stride;
+    }
+    ASSERT_GE(in.size(), 2u) << spans[i].name;
+    const double n = static_cast<double>(in.size());
+    EXPECT_NEAR(got[i].var_roll, Variance(roll), kTol) << spans[i].name;
+    EXPECT_NEAR(got[i].var_pitch, Variance(pitch), kTol) << spans[i].name;
+    EXPECT_NEAR(got[i].r_e_mean, r_e / n, kTol) << spans[i].name;
+    EXPECT_NEAR(got[i].h_stride_mean, h_stride / n, kTol) << spans[i].name;
+    EXPECT_NEAR(got[i].time_s, in.back().t - in.front().t, kTol);
+    EXPECT_NEAR(got[i].distance_m, in.back().x - in.front().x, kTol);
+    double power = 0.0;
+    for (const auto& s : in) power += s.power;
+    const double dx = in.back().x - in.front().x;
+    const double dt = in.back().t - in.front().t;
+    if (dx <= 1e-6) {
+      EXPECT_TRUE(std::isnan(got[i].cot_mean)) << spans[i].name;  // no progress: no CoT
+    } else {
+      const double cot = (power / n) / (10.3 * kGravity * dx / dt);
+      EXPECT_NEAR(got[i].cot_mean, cot, 1e-9 * std::abs(cot)) << spans[i].name;
+    }
+  }
+  EXPECT_TRUE(got[1].crossed);   // walked from below 1.05 m to beyond 2 m
+  EXPECT_FALSE(got[2].crossed);  // never reached 5 m
+}
+
 TEST(MetricsTest, ReductionOfVarianceEquation24) {
   EXPECT_DOUBLE_EQ(PercentReductionOfVariance(0.5, 2.0), 75.0);
   EXPECT_DOUBLE_EQ(PercentReductionOfVariance(4.0, 2.0), -100.0);

@@ -104,7 +104,10 @@ AlignmentSummary AlignmentOf(const stack::Controller& controller) {
 }
 
 Recorder::Recorder(const RecorderOptions& options)
-    : series_(ColumnNames()), row_(kNumColumns, 0.0), halver_(options.max_rows) {
+    : series_(ColumnNames()),
+      metrics_(options.segments, options.mass),
+      row_(kNumColumns, 0.0),
+      halver_(options.max_rows) {
   if (!options.csv_path.empty()) {
     csv_ = std::make_unique<CsvStreamWriter>(options.csv_path, series_.names());
   }
@@ -122,7 +125,7 @@ void Recorder::Record(const TickView& view, bool walking) {
     series_.Append(row_);
     if (halver_.Full(series_.rows())) series_.DropOddRows();
   }
-  if (walking) samples_.push_back(sample);
+  if (walking) metrics_.Add(sample);
 }
 
 void Recorder::Finish() {

@@ -72,6 +72,10 @@ struct RecorderOptions {
   /// Rows kept in memory for series(): 0 keeps every row; otherwise at most this many, the
   /// in-memory rate halving whenever it is reached (RateHalver).
   std::size_t max_rows = 0;
+  /// The course's segments and the robot's mass [kg], for the metrics (23)-(24) of the walking
+  /// ticks (metrics(): running sums, so a long walk keeps no sample list).
+  std::vector<SegmentSpan> segments;
+  double mass = 1.0;
 };
 
 /// Collects rows at the log rate and metric samples while walking.
@@ -88,12 +92,12 @@ class Recorder {
   const Timeseries& series() const { return series_; }
   /// Recorded rows per row of series() (1 unless max_rows was reached).
   std::size_t series_stride() const { return halver_.stride(); }
-  /// The samples so far (walking ticks only).
-  const std::vector<MetricSample>& samples() const { return samples_; }
+  /// The metrics of the walking ticks so far.
+  const MetricAccumulator& metrics() const { return metrics_; }
 
  private:
   Timeseries series_;
-  std::vector<MetricSample> samples_;
+  MetricAccumulator metrics_;
   std::vector<double> row_;
   RateHalver halver_;
   std::unique_ptr<CsvStreamWriter> csv_;

@@ -94,8 +94,8 @@ TEST(RecorderTest, MetricSamplesComeFromTheSameRowAsTheCsv) {
   r.Record(v, false);
   r.Record(v, true);
   ASSERT_EQ(r.series().rows(), 2u);
-  ASSERT_EQ(r.samples().size(), 1u);  // only walking ticks enter the metrics
-  const MetricSample& s = r.samples()[0];
+  ASSERT_EQ(r.metrics().count(), 1u);  // only walking ticks enter the metrics
+  const MetricSample& s = r.metrics().last();
   EXPECT_EQ(s.t, r.series().Column("t")[1]);
   EXPECT_EQ(s.x, 1.0);
   EXPECT_EQ(s.pitch, -0.02);
@@ -178,7 +178,10 @@ TEST(RecorderTest, StreamsEveryRowToTheCsvAndKeepsABoundedSeriesInMemory) {
   const std::filesystem::path csv = dir / "timeseries.csv";
   ViewFixture fixture;
   constexpr int kRows = 1000;  // 50 s at the 20 Hz log rate
-  Recorder bounded({csv, 64});
+  RecorderOptions options;
+  options.csv_path = csv;
+  options.max_rows = 64;
+  Recorder bounded(options);
   Recorder whole;  // the old way: every row in memory, written at the end
   for (int i = 0; i < kRows; ++i) {
     bounded.Record(fixture.At(i), true);
@@ -202,13 +205,15 @@ TEST(RecorderTest, StreamsEveryRowToTheCsvAndKeepsABoundedSeriesInMemory) {
     EXPECT_NEAR(t[k], 0.05 * 16.0 * static_cast<double>(k), kTol);
   }
   // The metric samples (23)-(24) still see every walking row.
-  EXPECT_EQ(bounded.samples().size(), static_cast<std::size_t>(kRows));
+  EXPECT_EQ(bounded.metrics().count(), static_cast<std::size_t>(kRows));
   std::filesystem::remove_all(dir);
 }
 
 TEST(RecorderTest, AStreamToAnUnwritablePlaceNamesIt) {
   try {
-    Recorder r({"/nonexistent-dir/for/weaver/timeseries.csv", 0});
+    RecorderOptions options;
+    options.csv_path = "/nonexistent-dir/for/weaver/timeseries.csv";
+    Recorder r(options);
     FAIL() << "no throw";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/for/weaver/.timeseries.csv.partial"),

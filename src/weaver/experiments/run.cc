@@ -193,18 +193,15 @@ class Progress {
 };
 
 // Summary figures: (23) over the walk, per-segment metrics, odometry drift, faults.
-void Summarise(const sim::SimulatedRobot& robot, const sim::Terrain& terrain,
-               const stack::Controller& controller, const Recorder& recorder, double x_start,
-               double path_length, RunSummary* summary) {
+void Summarise(const sim::SimulatedRobot& robot, const stack::Controller& controller,
+               const Recorder& recorder, double x_start, double path_length, RunSummary* summary) {
   const sim::World& world = robot.world();
-  const std::vector<MetricSample>& samples = recorder.samples();
-  std::vector<SegmentSpan> spans;
-  for (const auto& seg : terrain.segments) spans.push_back({seg.name, seg.x_begin, seg.x_end});
+  const MetricAccumulator& metrics = recorder.metrics();
   summary->time_s = world.time();
   summary->distance_m = world.X_WB().translation().x() - x_start;
-  summary->cot_mean = AveragedCot(samples, world.mass());
-  const double walk_time = samples.size() >= 2 ? samples.back().t - samples.front().t : 0.0;
-  summary->velocity_mean = walk_time > 0 ? (samples.back().x - samples.front().x) / walk_time : 0.0;
+  summary->cot_mean = metrics.cot_mean();
+  const double walk_time = metrics.count() >= 2 ? metrics.last().t - metrics.first().t : 0.0;
+  summary->velocity_mean = walk_time > 0 ? (metrics.last().x - metrics.first().x) / walk_time : 0.0;
   // Drift: final position error of the navigation pose over the distance walked [%].
   const bool leg_odometry =
       controller.config().controller.odometry == estimation::OdometrySource::kLegInertial;
@@ -213,7 +210,7 @@ void Summarise(const sim::SimulatedRobot& robot, const sim::Terrain& terrain,
           ? 100.0 * (controller.data().pose.p_WB - world.X_WB().translation()).head<2>().norm() /
                 path_length
           : 0.0;
-  summary->segments = ComputeSegmentMetrics(samples, spans, world.mass());
+  summary->segments = metrics.segment_metrics();
   summary->faults = FaultList(controller.faults());
   summary->alignment = AlignmentOf(controller);
 }
@@ -322,6 +319,10 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   // except under a live view, which reads them by row count.
   const bool bounded_recording = !request.on_sample;
   RecorderOptions recorder_options;
+  for (const auto& seg : terrain.segments) {
+    recorder_options.segments.push_back({seg.name, seg.x_begin, seg.x_end});
+  }
+  recorder_options.mass = robot.world().mass();
   if (!request.out_dir.empty()) recorder_options.csv_path = out / "timeseries.csv";
   if (bounded_recording) {
     recorder_options.max_rows =
@@ -384,7 +385,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   progress.End();
   if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), true);
   SetOutcome(loop, robot, controller, terrain, &summary);
-  Summarise(robot, terrain, controller, recorder, x_start, path_length, &summary);
+  Summarise(robot, controller, recorder, x_start, path_length, &summary);
   AddPhysics(diagnostics, power_terms, &summary);
   AddFaultSummary(controller, &injector.injections(), fault_segments, &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
