@@ -6,9 +6,10 @@ namespace weaver::stack {
 
 namespace {
 
-// Full scales of the 3DM-GX3-25 (LORD MicroStrain datasheet): +-300 deg/s, +-5 g.
+// Full scale of the 3DM-GX3-25's gyro (LORD MicroStrain datasheet): +-300 deg/s. A healthy
+// sensor saturates there, so a rate beyond it is a fault. The accelerometer is not checked:
+// the controller does not read it (and the simulated one does not saturate at its 5 g).
 constexpr double kGyroRange = 300.0 * M_PI / 180.0;  // [rad/s]
-constexpr double kAccelRange = 5.0 * 9.80665;        // [m/s^2]
 
 constexpr std::uint8_t kErrorFlags = kServoOverload | kServoOverheat | kServoVoltage;
 
@@ -124,10 +125,8 @@ void Supervisor::CheckJoints(const Measurements& m) {
 // NaN or out-of-range readings: the tick is rejected; for longer than stale_timeout, stop.
 bool Supervisor::ReadingsUsable(const Measurements& m) {
   const ImuSample& imu = m.imu;
-  bool finite = std::isfinite(m.t) && imu.q_WI.coeffs().allFinite() && imu.omega_I.allFinite() &&
-                imu.f_I.allFinite();
-  bool in_range = imu.omega_I.cwiseAbs().maxCoeff() <= kGyroRange &&
-                  imu.f_I.cwiseAbs().maxCoeff() <= kAccelRange;
+  bool finite = std::isfinite(m.t) && imu.q_WI.coeffs().allFinite() && imu.omega_I.allFinite();
+  bool in_range = imu.omega_I.cwiseAbs().maxCoeff() <= kGyroRange;
   int where = -1;
   for (int i = 0; i < kNumJoints; ++i) {
     const double q = m.joints.q[static_cast<std::size_t>(i)];

@@ -206,6 +206,18 @@ TEST(SupervisorTest, BadReadingsHoldTheGoalsAndStopOnlyWhenTheyLast) {
   EXPECT_FALSE(s.decision().safe_stop);
   ASSERT_NE(Find(s, Detection::kNanReading), nullptr);
   EXPECT_EQ(Find(s, Detection::kNanReading)->where, 3);
+  // An impact's acceleration spike is no fault (the controller does not read the
+  // accelerometer), but a rate beyond the gyro's full scale is.
+  f.Tick();
+  f.m.imu.f_I = Vec3(0.0, 0.0, 80.0);
+  EXPECT_FALSE(s.Update(f.m).reject_tick);
+  f.m.imu.f_I = Vec3::Zero();
+  f.Tick();
+  f.m.imu.omega_I = Vec3(6.0, 0.0, 0.0);
+  EXPECT_TRUE(s.Update(f.m).reject_tick);
+  f.m.imu.omega_I = Vec3::Zero();
+  f.Tick();
+  EXPECT_FALSE(s.Update(f.m).reject_tick);
   // Out of range for longer than the stale timeout: stop.
   for (int k = 0; k < 20; ++k) {
     f.Tick();
@@ -213,7 +225,10 @@ TEST(SupervisorTest, BadReadingsHoldTheGoalsAndStopOnlyWhenTheyLast) {
     s.Update(f.m);
   }
   ASSERT_NE(Find(s, Detection::kOutOfRange), nullptr);
-  EXPECT_EQ(Find(s, Detection::kOutOfRange)->where, 5);
+  EXPECT_EQ(Find(s, Detection::kOutOfRange)->where, -1);  // the gyro first
+  const FaultEvent& last = s.events()[static_cast<std::size_t>(s.num_events() - 1)];
+  EXPECT_EQ(last.what, Detection::kOutOfRange);
+  EXPECT_EQ(last.where, 5);  // then servo 5
   EXPECT_TRUE(s.decision().safe_stop);
   EXPECT_EQ(s.stop_reason(), Detection::kOutOfRange);
 }
