@@ -73,7 +73,7 @@ std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecor
                           {"outcome", OutcomeName(s.outcome)},
                           {"message", s.message},
                           {"distance_m", s.distance_m},
-                          {"injected_faults", json::parse(ToJson(s)).at("injected_faults")}});
+                          {"injected_faults", json::parse(InjectedFaultsJson(s.injected_faults))}});
     }
     std::string response = "none";
     int best = 0;

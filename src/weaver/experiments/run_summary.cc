@@ -88,6 +88,34 @@ SegmentPhysics PhysicsFromJson(const json& j) {
 
 }  // namespace
 
+namespace {
+
+json InjectedFaultsToJson(const std::vector<InjectedFaultSummary>& faults) {
+  json injected = json::array();
+  for (const auto& f : faults) {
+    injected.push_back({{"kind", f.kind},
+                        {"segment", f.segment},
+                        {"target", f.target},
+                        {"magnitude", Num(f.magnitude)},
+                        {"duration_s", Num(f.duration_s)},
+                        {"started_s", Num(f.started_s)},
+                        {"ended_s", Num(f.ended_s)},
+                        {"detected", f.detected},
+                        {"detected_as", f.detected_as},
+                        {"reaction_s", Num(f.reaction_s)},
+                        {"response", f.response},
+                        {"response_s", Num(f.response_s)},
+                        {"mandates_stop", f.mandates_stop}});
+  }
+  return injected;
+}
+
+}  // namespace
+
+std::string InjectedFaultsJson(const std::vector<InjectedFaultSummary>& faults) {
+  return InjectedFaultsToJson(faults).dump();
+}
+
 std::string ToJson(const RunSummary& s) {
   json j;
   j["scenario"] = s.scenario;
@@ -143,23 +171,7 @@ std::string ToJson(const RunSummary& s) {
                       {"where", e.where}});
   }
   j["fault_events"] = events;
-  json injected = json::array();
-  for (const auto& f : s.injected_faults) {
-    injected.push_back({{"kind", f.kind},
-                        {"segment", f.segment},
-                        {"target", f.target},
-                        {"magnitude", Num(f.magnitude)},
-                        {"duration_s", Num(f.duration_s)},
-                        {"started_s", Num(f.started_s)},
-                        {"ended_s", Num(f.ended_s)},
-                        {"detected", f.detected},
-                        {"detected_as", f.detected_as},
-                        {"reaction_s", Num(f.reaction_s)},
-                        {"response", f.response},
-                        {"response_s", Num(f.response_s)},
-                        {"mandates_stop", f.mandates_stop}});
-  }
-  j["injected_faults"] = injected;
+  j["injected_faults"] = InjectedFaultsToJson(s.injected_faults);
   j["safe_stop"] = s.safe_stop_reason.empty()
                        ? json(nullptr)
                        : json{{"reason", s.safe_stop_reason}, {"t_s", Num(s.safe_stop_s)}};

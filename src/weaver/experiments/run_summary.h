@@ -125,6 +125,9 @@ struct RunSummary {
   bool fell() const { return outcome == RunOutcome::kFell; }
 };
 
+/// summary.json's "injected_faults" list as JSON text (also read by the fault table).
+std::string InjectedFaultsJson(const std::vector<InjectedFaultSummary>& faults);
+
 /// Serialises to the summary.json text.
 std::string ToJson(const RunSummary& summary);
 /// Parses summary.json text; throws std::runtime_error on malformed input.

@@ -136,7 +136,7 @@ ControllerStatus Controller::Update(const Measurements& m, double dt) {
 // controller.sit_time, a short hold, then torque off. Needs no measurement.
 void Controller::SafeStop(double t) {
   ++faults_.safe_stop_ticks;
-  if (stop_start_ < 0.0 || !std::isfinite(stop_start_)) {
+  if (stop_start_ < 0.0) {
     stop_start_ = std::isfinite(t) ? t : data_.t;
     stop_from_ = commands_.q_goal;
     data_.safe_stop = true;
