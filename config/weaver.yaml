@@ -117,7 +117,7 @@ inclination:  # inclination controller, sec 4.2.3, Appendix A
   max_terrain_angle: 0.6                  # [rad] terrain roll/pitch inputs are clamped to this
   max_body_tilt: 0.26                     # [rad] bound on the desired body roll and pitch
   max_com_shift: 0.06                     # [m] bound on each horizontal CoM shift component
-  align_evaluations_per_tick: 40          # foot alignment search work per control tick (bounds the tick)
+  align_table_step: 0.03                  # [rad] node spacing of the foot alignment tables over body attitude
   align_reach_x: 0.08                     # [m] aligned orientation reachable this far along x_B from stance
   align_reach_z: 0.03                     # [m] aligned orientation reachable this far along z_B from stance
   foot_orientation: aligned               # aligned (force ellipsoid along gravity, the paper) or vertical (tarsus vertical) (aligned|vertical)

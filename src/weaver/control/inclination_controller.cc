@@ -47,67 +47,51 @@ std::array<Vec3, 4> WorkspaceCorners(const Pose3& X_LB, const Vec3& p_BF,
   return corners;
 }
 
-std::array<kinematics::ForceEllipsoidAligner, kNumLegs> MakeAligners(
-    const model::RobotModel& model, const InclinationConfig& config) {
-  auto make = [&](int i) {
-    const LegId leg = kAllLegs[static_cast<std::size_t>(i)];
-    const Pose3 X_LB = model.X_BL(leg).inverse();
-    const Vec3 p_BF = model.p_BF_stance(leg);
-    return kinematics::ForceEllipsoidAligner(model.leg_geometry(), X_LB * p_BF,
-                                             WorkspaceCorners(X_LB, p_BF, config));
-  };
-  return {make(0), make(1), make(2), make(3), make(4), make(5)};
+// The aligner of `leg` at its nominal stance foot, with the stance workspace's corners.
+kinematics::ForceEllipsoidAligner MakeAligner(const model::RobotModel& model, LegId leg,
+                                              const InclinationConfig& config) {
+  const Pose3 X_LB = model.X_BL(leg).inverse();
+  const Vec3 p_BF = model.p_BF_stance(leg);
+  return kinematics::ForceEllipsoidAligner(model.leg_geometry(), X_LB * p_BF,
+                                           WorkspaceCorners(X_LB, p_BF, config));
 }
 
-// Gravity direction in B for a body at roll and pitch (non-finite angles count as level).
-Vec3 GravityInBody(double roll, double pitch) {
-  const Mat3 R_GB =
-      FromRollPitchYaw({std::isfinite(roll) ? roll : 0.0, std::isfinite(pitch) ? pitch : 0.0, 0.0});
-  return R_GB.transpose() * Vec3(0.0, 0.0, -1.0);
+// The reference attitudes the law can command: |k_1 terrain angle| within both bounds.
+AlignmentTableRange TableRange(const InclinationConfig& config) {
+  AlignmentTableRange range;
+  range.roll_max = std::min(config.max_body_tilt, config.k_r1 * config.max_terrain_angle);
+  range.pitch_max = std::min(config.max_body_tilt, config.k_p1 * config.max_terrain_angle);
+  range.step = config.align_table_step;
+  return range;
 }
 
 }  // namespace
 
 InclinationController::InclinationController(const InclinationConfig& config,
                                              const model::RobotModel& model)
-    : config_(config), geometry_(model.leg_geometry()), aligners_(MakeAligners(model, config)) {
+    : config_(config), geometry_(model.leg_geometry()) {
   for (LegId leg : kAllLegs) X_BL_[leg] = model.X_BL(leg);
-  SetTerrain({}, model.config().stance.height);
-  while (!Step(1 << 20)) {
+  if (config_.foot_orientation == FootOrientationMode::kAligned) {
+    const AlignmentTableRange range = TableRange(config_);
+    for (LegId leg : kAllLegs) {
+      tables_[Idx(leg)] =
+          AlignmentTable(MakeAligner(model, leg, config_), X_BL_[leg].linear(), range);
+    }
   }
+  SetTerrain({}, model.config().stance.height);
 }
 
 void InclinationController::SetTerrain(const TerrainInclination& terrain_in, double body_height) {
   InclinationInput in;
   in.terrain = terrain_in;
   in.body_height = body_height;
-  const PerLeg<kinematics::FootOrientation> feet = output_.foot_orientation;
   ApplyLaw(in, &output_);
-  output_.foot_orientation = feet;  // each leg's changes when its search finishes
-  const Vec3 gravity_B = GravityInBody(output_.body_roll_ref, output_.body_pitch_ref);
   for (LegId leg : kAllLegs) {
-    aligners_[Idx(leg)].Start(X_BL_[leg].linear().transpose() * gravity_B);
+    output_.foot_orientation[leg] =
+        config_.foot_orientation == FootOrientationMode::kVertical
+            ? kinematics::FootOrientation{}
+            : tables_[Idx(leg)].Lookup(output_.body_roll_ref, output_.body_pitch_ref);
   }
-  next_leg_ = 0;
-}
-
-bool InclinationController::Step(int max_evaluations) {
-  if (config_.foot_orientation == FootOrientationMode::kVertical) {
-    for (LegId leg : kAllLegs) output_.foot_orientation[leg] = kinematics::FootOrientation{};
-    next_leg_ = kNumLegs;
-    return true;
-  }
-  int budget = std::max(1, max_evaluations);
-  while (next_leg_ < kNumLegs && budget > 0) {
-    kinematics::ForceEllipsoidAligner& aligner = aligners_[static_cast<std::size_t>(next_leg_)];
-    const int before = aligner.evaluations();
-    const bool finished = aligner.Step(budget);
-    budget -= aligner.evaluations() - before;
-    if (!finished) break;
-    output_.foot_orientation[kAllLegs[static_cast<std::size_t>(next_leg_)]] = aligner.result();
-    ++next_leg_;
-  }
-  return aligned();
 }
 
 void InclinationController::ApplyLaw(const InclinationInput& input, InclinationOutput* out) const {

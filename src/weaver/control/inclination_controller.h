@@ -8,6 +8,7 @@
 
 #include "weaver/common/config.h"
 #include "weaver/common/types.h"
+#include "weaver/control/alignment_table.h"
 #include "weaver/kinematics/leg_kinematics.h"
 #include "weaver/model/leg_id.h"
 #include "weaver/model/robot_model.h"
@@ -31,11 +32,11 @@ struct InclinationConfig {
   double max_terrain_angle = 0.6;  ///< terrain angles are clamped to +- this [rad] (34 deg)
   double max_body_tilt = 0.26;     ///< bound on the desired body roll and pitch [rad] (15 deg)
   double max_com_shift = 0.06;     ///< bound on each CoM shift component [m]
-  /// Work of the foot alignment search per control tick, in objective evaluations (one IK,
-  /// one Jacobian and one 3x3 eigen-decomposition each, ~0.3 us in Release). Bounds the tick
-  /// time; a plane change reaches all six feet after about 6 x 140 / this ticks (chosen: 40,
-  /// ~12 us per tick, ~0.2 s at 100 Hz).
-  int align_evaluations_per_tick = 40;
+  /// Node spacing of the foot-alignment tables over the body's reference roll and pitch [rad]
+  /// (control/alignment_table.h). Chosen: 0.03 (1.7 deg), where the interpolated orientation
+  /// scores within 0.01 of the exact search's (AlignmentTableTest); the tables are solved at
+  /// construction (~15 x 15 nodes per leg, ~0.1 s for six legs).
+  double align_table_step = 0.03;
   /// Foot orientation of every leg: the paper's gravity-aligned force ellipsoid (sec 3.2, 4.2.3)
   /// or the vertical tarsus, for comparing what the fifth joint buys (issue 12).
   FootOrientationMode foot_orientation = FootOrientationMode::kAligned;
@@ -60,8 +61,8 @@ struct InclinationConfig {
             {"rad", {0.0, 1.0}, "bound on the desired body roll and pitch"});
     v.Field("max_com_shift", max_com_shift,
             {"m", {0.0, 0.3}, "bound on each horizontal CoM shift component"});
-    v.Field("align_evaluations_per_tick", align_evaluations_per_tick,
-            {"-", {1, 100000}, "foot alignment search work per control tick (bounds the tick)"});
+    v.Field("align_table_step", align_table_step,
+            {"rad", {0.001, 0.2}, "node spacing of the foot alignment tables over body attitude"});
     v.Field("align_reach_x", align_reach_x,
             {"m", {0.0, 0.2}, "aligned orientation reachable this far along x_B from stance"});
     v.Field("align_reach_z", align_reach_z,
@@ -121,32 +122,29 @@ struct InclinationOutput {
 ///    frame, R_LG g = R_BL^T R_GB^T (0, 0, -1), R_GB = Ry(pitch) Rx(roll) from the IMU.
 /// Update() allocates nothing and never throws.
 ///
-/// Inside the control tick the controller uses the amortised form instead: SetTerrain() applies
-/// the law at once for the attitude references and the CoM shift, with gravity taken at the
-/// body reference attitude (not the noisy measured one) and the nominal stance feet, and starts
-/// the six force-ellipsoid alignments; Step() advances them by a bounded amount of work, and
-/// each leg's foot orientation in output() changes when its search has finished (exactly the
-/// value Update() would give). SetTerrain() and Step() allocate nothing and never throw.
+/// Inside the control tick the controller uses the tabulated form instead: SetTerrain() applies
+/// the law with gravity taken at the body reference attitude (not the noisy measured one) and
+/// the nominal stance feet, and looks the foot orientations up in per-leg tables of the exact
+/// search over that attitude (AlignmentTable), solved at construction. SetTerrain() allocates
+/// nothing and never throws.
 class InclinationController {
  public:
-  /// Builds the alignment searches at the nominal stance feet and aligns them for level
-  /// ground (setup; ~1 ms).
+  /// Solves the per-leg alignment tables at the nominal stance feet over the reference
+  /// attitudes the law can command, and sets up level ground (setup: one pattern search per
+  /// node and leg, see InclinationConfig::align_table_step).
   InclinationController(const InclinationConfig& config, const model::RobotModel& model);
 
   /// The whole law for one input, blocking (~3 ms: the stance workspace is searched at the
   /// given feet): the reference for tests and tools.
   void Update(const InclinationInput& input, InclinationOutput* out) const;
 
-  /// A new terrain estimate: references, CoM shift and R_pattern now; foot alignments started.
-  /// `body_height` is h of the CoM shift [m].
+  /// A new terrain estimate: references, CoM shift, R_pattern and the foot orientations (table
+  /// lookups at the reference attitude). `body_height` is h of the CoM shift [m].
   void SetTerrain(const TerrainInclination& terrain, double body_height);
-  /// Spends at most `max_evaluations` objective evaluations on the pending alignments, one leg
-  /// after the other in LegId order. Returns true when every leg is aligned.
-  bool Step(int max_evaluations);
-  /// The current output of the amortised form (level ground after construction).
+  /// The current output of the tabulated form (level ground after construction).
   const InclinationOutput& output() const { return output_; }
-  /// True when no alignment is pending.
-  bool aligned() const { return next_leg_ >= kNumLegs; }
+  /// The alignment table of `leg` (empty with foot_orientation vertical).
+  const AlignmentTable& table(LegId leg) const { return tables_[Idx(leg)]; }
 
   /// The parameters.
   const InclinationConfig& config() const { return config_; }
@@ -158,9 +156,8 @@ class InclinationController {
   InclinationConfig config_;
   model::LegGeometry geometry_;
   PerLeg<Pose3> X_BL_;
-  std::array<kinematics::ForceEllipsoidAligner, kNumLegs> aligners_;
+  std::array<AlignmentTable, kNumLegs> tables_;
   InclinationOutput output_;
-  int next_leg_ = kNumLegs;
 };
 
 }  // namespace weaver::control

@@ -201,17 +201,16 @@ TEST_F(InclinationControllerTest, FootOrientationAlignsWithGravityInLegFrames) {
   }
 }
 
-TEST_F(InclinationControllerTest, AmortisedFormEqualsTheBlockingLawAtTheReferenceAttitude) {
+TEST_F(InclinationControllerTest, TabulatedFormEqualsTheBlockingLawAtTheReferenceAttitude) {
   InclinationController ctrl(config_, model_);
-  // After construction: the level-ground law, feet aligned.
+  // After construction: the level-ground law; level is a table node, so the feet are exact.
   InclinationOutput level;
   ctrl.Update(Input({}), &level);
-  EXPECT_TRUE(ctrl.aligned());
   for (LegId leg : kAllLegs) {
     EXPECT_EQ(ctrl.output().foot_orientation[leg].delta, level.foot_orientation[leg].delta);
     EXPECT_EQ(ctrl.output().foot_orientation[leg].beta, level.foot_orientation[leg].beta);
   }
-  // A slope: references and CoM shift at once, feet only after enough Step() work.
+  // A slope: references, CoM shift and feet at once.
   const TerrainInclination slope = InclinationFromPlane(0.25, -0.1);
   ctrl.SetTerrain(slope, model_.config().stance.height);
   InclinationInput in = Input(slope);
@@ -224,15 +223,30 @@ TEST_F(InclinationControllerTest, AmortisedFormEqualsTheBlockingLawAtTheReferenc
   EXPECT_EQ(ctrl.output().body_pitch_ref, reference.body_pitch_ref);
   EXPECT_EQ(ctrl.output().com_shift_G, reference.com_shift_G);
   EXPECT_TRUE(ctrl.output().R_pattern.isApprox(reference.R_pattern, kRounding));
-  EXPECT_FALSE(ctrl.aligned());
-  EXPECT_EQ(ctrl.output().foot_orientation[LegId::kLeftFront].delta,
-            level.foot_orientation[LegId::kLeftFront].delta);  // not yet switched
-  int steps = 0;
-  while (!ctrl.Step(config_.align_evaluations_per_tick)) ++steps;
-  EXPECT_GT(steps, 5);  // the work really is spread over several ticks
+  const Vec3 down_B = GravityInBody(reference.body_roll_ref, reference.body_pitch_ref);
   for (LegId leg : kAllLegs) {
-    EXPECT_EQ(ctrl.output().foot_orientation[leg].delta, reference.foot_orientation[leg].delta);
-    EXPECT_EQ(ctrl.output().foot_orientation[leg].beta, reference.foot_orientation[leg].beta);
+    const kinematics::FootOrientation& o = ctrl.output().foot_orientation[leg];
+    EXPECT_EQ(o.delta,
+              ctrl.table(leg).Lookup(reference.body_roll_ref, reference.body_pitch_ref).delta);
+    // Between nodes the table's orientation is as well aligned as the exact search's, nearly.
+    const Vec3 g_L = model_.X_BL(leg).linear().transpose() * down_B;
+    const Vec3 p_LF = model_.p_LF_stance(leg);
+    const double exact =
+        Alignment(model_.leg_geometry(), p_LF, reference.foot_orientation[leg], g_L);
+    EXPECT_GT(Alignment(model_.leg_geometry(), p_LF, o, g_L), exact - 0.01) << kLegNames[Idx(leg)];
+    EXPECT_NEAR(o.delta, reference.foot_orientation[leg].delta, 0.05) << kLegNames[Idx(leg)];
+    EXPECT_NEAR(o.beta, reference.foot_orientation[leg].beta, 0.05) << kLegNames[Idx(leg)];
+  }
+}
+
+TEST_F(InclinationControllerTest, VerticalFeetNeedNoTables) {
+  config_.foot_orientation = FootOrientationMode::kVertical;
+  InclinationController ctrl(config_, model_);
+  ctrl.SetTerrain(InclinationFromPlane(0.3, 0.2), model_.config().stance.height);
+  for (LegId leg : kAllLegs) {
+    EXPECT_EQ(ctrl.table(leg).roll_nodes(), 0);
+    EXPECT_EQ(ctrl.output().foot_orientation[leg].delta, kinematics::FootOrientation{}.delta);
+    EXPECT_EQ(ctrl.output().foot_orientation[leg].beta, kinematics::FootOrientation{}.beta);
   }
 }
 

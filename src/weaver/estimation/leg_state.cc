@@ -26,9 +26,8 @@ void ComputeLegStates(const model::RobotModel& model, const std::array<double, k
     LegState& s = (*out)[leg];
     s.q = LegJoints(q, leg);
     s.tau = LegJoints(tau, leg);
-    s.J_L = kinematics::FootJacobian(geometry, s.q);
+    s.J_L = kinematics::FootJacobian(geometry, s.q, &s.p_LF);
     s.F_L = GroundForceOnFoot(s.J_L, s.tau);
-    s.p_LF = kinematics::FootPosition(geometry, s.q);
     const Pose3& X_BL = model.X_BL(leg);
     s.p_BF = X_BL * s.p_LF;
     s.F_B = X_BL.linear() * s.F_L;

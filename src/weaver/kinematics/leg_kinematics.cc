@@ -1,5 +1,6 @@
 #include "weaver/kinematics/leg_kinematics.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -93,8 +94,9 @@ Pose3 ForwardKinematics(const model::LegGeometry& leg, const Vec5& q) {
   return X_LF;
 }
 
-Mat65 FootJacobian(const model::LegGeometry& leg, const Vec5& q) {
+Mat65 FootJacobian(const model::LegGeometry& leg, const Vec5& q, Vec3* p_LF) {
   const Chain chain = ComputeChain(leg, q);
+  if (p_LF != nullptr) *p_LF = chain.p_LF;
   // Revolute joint i moves the tip with v = a_i x (p_LF - o_i) and turns it with omega = a_i.
   Mat65 J;
   for (int i = 0; i < kJointsPerLeg; ++i) {
@@ -114,10 +116,24 @@ Vec6 WrenchFromTorques(const Mat65& J, const Vec5& tau) {
 }
 
 Vec3 FootForceFromTorques(const Mat65& J, const Vec5& tau) {
-  // Least squares of tau = J_v^T f: f = (J_v J_v^T)^+ J_v tau.
+  // Least squares of tau = J_v^T f: f = (J_v J_v^T)^+ J_v tau. Away from singular poses (every
+  // control tick, six times) a Cholesky solve gives the same f to rounding at a fraction of
+  // the eigen-decomposition's cost; near one, the truncated pseudo-inverse.
   const Mat35 J_v = J.topRows<3>();
   const Mat3 JJt = J_v * J_v.transpose();
   const Vec3 rhs = J_v * tau;
+  const Eigen::LLT<Mat3> llt(JJt);
+  if (llt.info() == Eigen::Success) {
+    // For 3x3 positive definite A, lambda_max <= trace and lambda_min >= det / trace^2, so
+    // det / trace^3 bounds lambda_min / lambda_max from below. Demanding it clear the
+    // truncation floor by six orders of magnitude keeps this path far from where the
+    // pseudo-inverse would drop an eigenvalue (so both give the exact solution).
+    const double pivots = llt.matrixLLT().diagonal().prod();
+    const double trace = JJt.trace();
+    if (pivots * pivots > 1e6 * kRelativeEigenvalueFloor * trace * trace * trace) {
+      return llt.solve(rhs);
+    }
+  }
   return SolvePsd<3>(JJt, rhs);
 }
 

@@ -32,8 +32,10 @@ Pose3 ForwardKinematics(const model::LegGeometry& leg, const Vec5& q);
 /// Foot tip position p_LF in the leg frame.
 Vec3 FootPosition(const model::LegGeometry& leg, const Vec5& q);
 
-/// Geometric Jacobian J_e in L: rows [v_LF; omega_LF], columns joints coxa..tarsus.
-Mat65 FootJacobian(const model::LegGeometry& leg, const Vec5& q);
+/// Geometric Jacobian J_e in L: rows [v_LF; omega_LF], columns joints coxa..tarsus. With
+/// `p_LF`, also the foot tip position it was built at (the same as FootPosition, computed on the
+/// way, so the control tick's state estimation evaluates the chain once per leg).
+Mat65 FootJacobian(const model::LegGeometry& leg, const Vec5& q, Vec3* p_LF = nullptr);
 
 /// Joint torques from a foot wrench [f; m] (N, N m) in L: tau = J_e^T w.
 Vec5 TorquesFromWrench(const Mat65& J, const Vec6& wrench);

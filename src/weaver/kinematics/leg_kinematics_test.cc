@@ -89,7 +89,9 @@ TEST(FootJacobianTest, MatchesCentralFiniteDifferences) {
   const double h = kFiniteDifferenceStep;
   for (int n = 0; n < 500; ++n) {
     const Vec5 q = RandomJoints(leg, rng);
-    const Mat65 J = FootJacobian(leg, q);
+    Vec3 p_LF;
+    const Mat65 J = FootJacobian(leg, q, &p_LF);
+    EXPECT_LT((p_LF - FootPosition(leg, q)).norm(), 1e-15);
     for (int i = 0; i < kJointsPerLeg; ++i) {
       Vec5 q_plus = q, q_minus = q;
       q_plus[i] += h;
@@ -154,6 +156,32 @@ TEST(WrenchMapTest, FootForceFromTorquesRecoversPointContactForce) {
     const Vec3 f(normal(rng), normal(rng), normal(rng));
     const Vec5 tau = J.topRows<3>().transpose() * f;
     EXPECT_LT((FootForceFromTorques(J, tau) - f).norm(), 1e-8 * (1.0 + f.norm()));
+  }
+}
+
+// The fast (Cholesky) and the careful (truncated pseudo-inverse) paths both give the least-
+// squares force, from well-conditioned poses to nearly stretched ones, where the switch lies.
+// (Closer to stretched than a 1e-4 rad knee the pseudo-inverse truncates by design.)
+TEST(WrenchMapTest, FootForceIsTheLeastSquaresSolutionAcrossConditioning) {
+  const model::LegGeometry leg = DefaultLeg();
+  std::mt19937 rng(16);
+  std::normal_distribution<double> normal(0.0, 2.0);
+  for (double knee : {0.8, 0.1, 1e-2, 1e-3, 1e-4}) {
+    for (int n = 0; n < 20; ++n) {
+      Vec5 q = RandomJoints(leg, rng);
+      q[2] = 0.0;
+      q[3] = knee;
+      q[4] = 0.0;
+      const Mat35 J_v = FootJacobian(leg, q).topRows<3>();
+      const Vec5 tau(normal(rng), normal(rng), normal(rng), normal(rng), normal(rng));
+      const Vec3 f = FootForceFromTorques(FootJacobian(leg, q), tau);
+      const Eigen::Matrix<double, 5, 3> A = J_v.transpose();
+      const Vec3 f_svd = A.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(tau);
+      ASSERT_TRUE(f.allFinite());
+      // Least squares: no smaller residual exists (rounding scales with the conditioning).
+      EXPECT_LE((A * f - tau).norm(), (A * f_svd - tau).norm() + 1e-9 * (1.0 + tau.norm()))
+          << "knee " << knee;
+    }
   }
 }
 

@@ -312,8 +312,8 @@ void Controller::Proprioceive() {
   data_.proprio = proprio_.Update(in);
 }
 
-// Incline (sec 4.2.3): a new foot-tip plane restarts the law; the foot alignments then run a
-// bounded amount of work per tick, so that no tick blocks.
+// Incline (sec 4.2.3): a new foot-tip plane re-applies the law; the foot orientations come
+// from the inclination controller's tables, so no tick searches.
 void Controller::Incline() {
   if (!config_.controller.inclination_enabled) return;
   const perception::ProprioceptiveState& pro = data_.proprio;
@@ -325,7 +325,6 @@ void Controller::Incline() {
     last_plane_a_ = pro.plane.a;
     last_plane_b_ = pro.plane.b;
   }
-  inclination_->Step(config_.inclination.align_evaluations_per_tick);
 }
 
 // Comply: the stance pattern turned to the reference attitude and shifted against the CoM

@@ -99,7 +99,7 @@ inclination:
   max_terrain_angle: 0.6
   max_body_tilt: 0.26
   max_com_shift: 0.06
-  align_evaluations_per_tick: 40
+  align_table_step: 0.03
   align_reach_x: 0.08
   align_reach_z: 0.03
   foot_orientation: aligned
