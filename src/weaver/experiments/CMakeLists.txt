@@ -3,12 +3,14 @@ weaver_add_module(experiments
   SOURCES metrics.cc run_summary.cc fault_summary.cc fault_table.cc aggregate.cc timeseries.cc report.cc run.cc commands.cc
           estimated_run_log.cc
           terrain_command.cc bench.cc closed_loop.cc recorder.cc campaign.cc campaign_backends.cc text_file.cc
-          recording.cc view_command.cc live_view.cc ${WEAVER_VIEWER_CC}
+          recording.cc view_command.cc live_view.cc ellipsoid_analysis.cc slope_table.cc
+          ${WEAVER_VIEWER_CC}
   PUBLIC_DEPS weaver::stack weaver::sim weaver::common
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc recorder_test.cc campaign_test.cc recording_test.cc
+          ellipsoid_analysis_test.cc slope_table_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "weaver/experiments/metrics.h"
+#include "weaver/experiments/slope_table.h"
 
 namespace weaver::experiments {
 
@@ -137,6 +138,13 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
                                 const std::string& baseline, const std::vector<std::string>& modes,
                                 const std::vector<RunRecord>& runs) {
+  return AggregateExperiment(scenario, runs_per_mode, baseline, modes, runs, {});
+}
+
+std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
+                                const std::string& baseline, const std::vector<std::string>& modes,
+                                const std::vector<RunRecord>& runs,
+                                const std::vector<SlopeSegment>& course) {
   const std::vector<std::string> segment_names = SegmentNames(runs);
   json j;
   j["scenario"] = scenario;
@@ -202,6 +210,7 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
     sets[mode] = set;
   }
   j["sets"] = sets;
+  AddSlopeTables(runs, modes, course, &j);
 
   // Reductions against the baseline; S by (24) computed per run against the baseline's mean
   // variance and then averaged over runs (Appendix B: "the mean of the 15 runs").

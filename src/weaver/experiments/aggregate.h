@@ -20,10 +20,18 @@ struct RunRecord {
   std::string error;                  ///< why there is no summary
 };
 
+struct SlopeSegment;  // slope_table.h
+
 /// Builds the experiment.json text. Only runs that finished the course enter the CoT and
 /// variance statistics; every run is listed with its outcome.
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
                                 const std::string& baseline, const std::vector<std::string>& modes,
                                 const std::vector<RunRecord>& runs);
+/// As above, with the slope table of each set (slope_table.h AddSlopeTables) for a course with
+/// ramps.
+std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
+                                const std::string& baseline, const std::vector<std::string>& modes,
+                                const std::vector<RunRecord>& runs,
+                                const std::vector<SlopeSegment>& course);
 
 }  // namespace weaver::experiments

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -13,9 +14,11 @@
 #include "weaver/common/config.h"
 #include "weaver/experiments/aggregate.h"
 #include "weaver/experiments/commands.h"
+#include "weaver/experiments/ellipsoid_analysis.h"
 #include "weaver/experiments/fault_table.h"
 #include "weaver/experiments/report.h"
 #include "weaver/experiments/run_summary.h"
+#include "weaver/experiments/slope_table.h"
 #include "weaver/experiments/text_file.h"
 #include "weaver/experiments/timeseries.h"
 #include "weaver/experiments/view_command.h"
@@ -152,9 +155,47 @@ std::vector<std::string> ReportNotes(const std::vector<RunRecord>& records,
   return notes;
 }
 
+/// The course of a campaign as the slope table reads it (from its first entry's scenario).
+std::vector<SlopeSegment> CampaignSlopeSegments(const Campaign& campaign) {
+  if (campaign.entries.empty()) return {};
+  return SlopeSegmentsOf(sim::LoadScenario(campaign.entries.front().scenario));
+}
+
+/// On a course with ramps, the sec 3.2 analysis along a stance stroke for each set's foot
+/// orientation law (its config with its overrides), up a slope of 0, 20 and 30 deg; written to
+/// DIR/force_ellipsoid.json. Empty elsewhere.
+std::vector<StrokeAnalysis> WriteStrokeAnalysis(const fs::path& dir, const Campaign& campaign,
+                                                const std::vector<SlopeSegment>& course,
+                                                StrokeRequest* request) {
+  if (std::none_of(course.begin(), course.end(),
+                   [](const SlopeSegment& s) { return s.is_ramp(); })) {
+    return {};
+  }
+  std::optional<model::RobotModel> model;
+  for (const std::string& set : campaign.sets) {
+    for (const CampaignEntry& e : campaign.entries) {
+      if (e.set != set) continue;
+      const WeaverConfig config = LoadWeaverConfig(e.config_path, e.overrides);
+      request->variants.push_back(
+          {set, config.stack.inclination, config.stack.controller.inclination_enabled});
+      if (!model) {
+        model.emplace(config.stack.robot);
+        request->stroke_half_length = 0.5 * config.stack.gait.max_stride_length;
+      }
+      break;
+    }
+  }
+  if (!model) return {};
+  request->slopes_deg = {0.0, 20.0, 30.0};
+  request->profile = "up";
+  std::vector<StrokeAnalysis> strokes = AnalyseStanceStrokes(*model, *request);
+  WriteAtomically(dir / "force_ellipsoid.json", StrokeAnalysesToJson(strokes, *request));
+  return strokes;
+}
+
 void WriteReport(const fs::path& dir, const Campaign& campaign, const std::string& json_text,
                  std::vector<ReportRun> runs, const std::vector<RunRecord>& records,
-                 const std::vector<std::string>& notes) {
+                 const std::vector<std::string>& notes, const std::vector<SlopeSegment>& course) {
   ReportInput input;
   input.title = "Weaver experiment: " + campaign.scenario;
   input.experiment_json = json_text;
@@ -171,6 +212,7 @@ void WriteReport(const fs::path& dir, const Campaign& campaign, const std::strin
     AddRunMediaToReport(dir.string(), records, campaign.baseline, config,
                         campaign.entries.front().scenario, &input);
   }
+  input.strokes = WriteStrokeAnalysis(dir, campaign, course, &input.stroke_request);
   WriteAtomically(dir / "report.html", BuildReportHtml(input));
 }
 
@@ -386,11 +428,12 @@ CollectResult CollectCampaign(const fs::path& dir, const Campaign& campaign,
     return result;
   }
   if (campaign.kind != "experiment") return result;
-  const std::string json_text = AggregateExperiment(campaign.scenario, campaign.runs_per_set,
-                                                    campaign.baseline, campaign.sets, records);
+  const std::vector<SlopeSegment> course = CampaignSlopeSegments(campaign);
+  const std::string json_text = AggregateExperiment(
+      campaign.scenario, campaign.runs_per_set, campaign.baseline, campaign.sets, records, course);
   WriteAtomically(dir / "experiment.json", json_text);
-  WriteReport(dir, campaign, json_text, std::move(report_runs), records,
-              ReportNotes(records, note));
+  WriteReport(dir, campaign, json_text, std::move(report_runs), records, ReportNotes(records, note),
+              course);
   std::vector<std::string> segment_names;
   for (const auto& s : CampaignSegments(campaign)) segment_names.push_back(s.name);
   PrintExperimentTables(json_text, segment_names);

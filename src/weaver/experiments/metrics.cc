@@ -43,6 +43,8 @@ void MetricAccumulator::Running::Add(const MetricSample& s) {
   c_virt += s.c_virt;
   f_stride += s.f_stride;
   h_stride += s.h_stride;
+  nesm += s.nesm;
+  nesm_min = n == 1 ? s.nesm : std::min(nesm_min, s.nesm);
 }
 
 double MetricAccumulator::Running::Cot(double mass) const {
@@ -91,6 +93,8 @@ std::vector<SegmentMetrics> MetricAccumulator::segment_metrics() const {
       m.c_virt_mean = r.c_virt / n;
       m.f_stride_mean = r.f_stride / n;
       m.h_stride_mean = r.h_stride / n;
+      m.nesm_mean = r.nesm / n;
+      m.nesm_min = r.nesm_min;
     }
     result.push_back(m);
   }

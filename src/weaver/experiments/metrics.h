@@ -2,6 +2,7 @@
 /// Performance criteria of the paper's experiments (sec 5.4): averaged cost of transport (23)
 /// per segment, variance of roll and pitch, and the percentage reduction of variance (24).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct MetricSample {
   double c_virt = 0.0;                                ///< [N/m]
   double f_stride = 0.0;                              ///< [Hz]
   double h_stride = 0.0;                              ///< [m]
+  double nesm = 0.0;  ///< NESM of the support feet (stack ControllerData::nesm) [m]
 };
 
 /// Segment of the course by ground-truth x.
@@ -38,6 +40,11 @@ struct SegmentMetrics {
   double cot_mean = 0.0;    ///< (23): mean(U I) / (m g dx/dt); NaN if no progress
   double var_roll = 0.0;    ///< variance of roll [rad^2]
   double var_pitch = 0.0;   ///< variance of pitch [rad^2]
+  /// NESM (Hirose et al. 2001) of the commanded stance feet at the logged samples: mean and
+  /// lowest [m]; NaN where the segment was not visited. Sampled at the log rate, so the lowest
+  /// value can miss a dip shorter than a log period.
+  double nesm_mean = std::numeric_limits<double>::quiet_NaN();
+  double nesm_min = std::numeric_limits<double>::quiet_NaN();
   /// mean perception outputs over the segment
   double r_e_mean = 0.0, h_e_mean = 0.0, r_p_mean = 0.0, h_p_mean = 0.0;
   /// mean adaptation outputs [N/m, Hz, m]
@@ -71,6 +78,7 @@ class MetricAccumulator {
     double power = 0.0;
     double roll_mean = 0.0, roll_m2 = 0.0, pitch_mean = 0.0, pitch_m2 = 0.0;
     double r_e = 0.0, h_e = 0.0, r_p = 0.0, h_p = 0.0, c_virt = 0.0, f_stride = 0.0, h_stride = 0.0;
+    double nesm = 0.0, nesm_min = 0.0;
     void Add(const MetricSample& s);
     double Cot(double mass) const;
   };

@@ -53,6 +53,21 @@ TEST(MetricsTest, SegmentsSplitByPositionWithVarianceOfSine) {
   EXPECT_TRUE(std::isnan(segs[2].cot_mean));
 }
 
+// NESM per segment: the mean and the lowest of the segment's own samples, NaN where unvisited.
+TEST(MetricsTest, NesmMeanAndMinimumPerSegment) {
+  auto run = SyntheticRun(0.2, 100.0, 0.0, 20.0);
+  for (MetricSample& s : run) s.nesm = s.x < 2.0 ? 0.05 + 0.01 * std::sin(2 * kPi * s.t) : 0.02;
+  run[40].nesm = -0.01;  // t = 2 s, x = 0.4 m: one sample with the CoM outside the support
+  const auto segs =
+      ComputeSegmentMetrics(run, {{"A", 0.0, 2.0}, {"B", 2.0, 4.0}, {"C", 4.0, 6.0}}, 10.0);
+  EXPECT_DOUBLE_EQ(segs[0].nesm_min, -0.01);
+  EXPECT_NEAR(segs[0].nesm_mean, 0.05 - 0.06 / 200.0, 1e-3);
+  EXPECT_DOUBLE_EQ(segs[1].nesm_min, 0.02);
+  EXPECT_NEAR(segs[1].nesm_mean, 0.02, 1e-12);
+  EXPECT_TRUE(std::isnan(segs[2].nesm_mean));
+  EXPECT_TRUE(std::isnan(segs[2].nesm_min));
+}
+
 // The running sums agree with a direct two-pass computation over each segment's samples, on
 // a walk that wanders back and forth across segment borders (a soak's laps).
 TEST(MetricsTest, RunningMetricsEqualTwoPassOnes) {

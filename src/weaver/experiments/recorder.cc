@@ -57,7 +57,7 @@ const std::array<Column, kNumColumns> kColumns = {{
     {"f_p3", [](const TickView& v) { return v.c->proprio.f_p3; }, nullptr},
     {"f_p6", [](const TickView& v) { return v.c->proprio.f_p6; }, nullptr},
     {"num_stance", [](const TickView& v) { return static_cast<double>(v.c->num_stance); }, nullptr},
-    {"nesm", [](const TickView& v) { return v.c->nesm; }, nullptr},
+    {"nesm", [](const TickView& v) { return v.c->nesm; }, &MetricSample::nesm},
     {"nesm_step_min", [](const TickView& v) { return v.c->nesm_step_min; }, nullptr},
     {"speed_scale", [](const TickView& v) { return v.c->speed_scale; }, nullptr},
     {"alignment", [](const TickView& v) { return StanceAlignment(*v.c); }, nullptr},

@@ -69,7 +69,7 @@ TEST(RecorderTest, ColumnNamesAreTheTimeseriesContract) {
     EXPECT_EQ(std::find(targets.begin(), targets.end(), c.metric), targets.end()) << c.name;
     targets.push_back(c.metric);
   }
-  EXPECT_EQ(targets.size(), 13u);  // every MetricSample field has exactly one column
+  EXPECT_EQ(targets.size(), 14u);  // every MetricSample field has exactly one column
 }
 
 TEST(RecorderTest, MetricSamplesComeFromTheSameRowAsTheCsv) {

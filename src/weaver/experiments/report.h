@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "weaver/experiments/ellipsoid_analysis.h"
 #include "weaver/experiments/metrics.h"
 #include "weaver/experiments/timeseries.h"
 
@@ -64,6 +65,11 @@ struct ReportInput {
   std::string pictures_note;                      ///< why there are none, or how they were made
   CourseProfile profile;                          ///< empty: no profile drawn
   std::string raw_json_href = "experiment.json";  ///< the raw results, linked not dumped
+  /// The sec 3.2 analysis along a stance stroke per set (slope experiments; empty: not drawn)
+  /// and what it was asked for.
+  std::vector<StrokeAnalysis> strokes;
+  StrokeRequest stroke_request;
+  LegId stroke_leg = LegId::kLeftMiddle;  ///< the leg the stroke figure shows
 };
 
 std::string BuildReportHtml(const ReportInput& input);

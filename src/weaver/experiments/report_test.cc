@@ -6,6 +6,7 @@
 
 #include "weaver/common/types.h"
 #include "weaver/experiments/aggregate.h"
+#include "weaver/experiments/slope_table.h"
 
 namespace weaver::experiments {
 namespace {
@@ -76,6 +77,71 @@ TEST(ReportTest, HtmlIsSelfContainedAndHasTablesAndFigures) {
   EXPECT_NE(html.find("Figure 14 style"), std::string::npos);
   EXPECT_NE(html.find("exteroceptive: proprio. branch"), std::string::npos);
   EXPECT_EQ(html.find("course profile"), std::string::npos);  // none given
+  // No ramps, no slope figures.
+  EXPECT_EQ(html.find("id='slope-table'"), std::string::npos);
+  EXPECT_EQ(html.find("id='torque-cot-vs-slope'"), std::string::npos);
+  EXPECT_EQ(html.find("id='force-ellipsoid'"), std::string::npos);
+}
+
+// Number of <svg elements between `from` and the next <h2 (or the end).
+std::size_t SvgsInSection(const std::string& html, const std::string& from) {
+  const std::size_t begin = html.find(from);
+  if (begin == std::string::npos) return 0;
+  const std::size_t end = html.find("<h2", begin + 1);
+  std::size_t n = 0;
+  for (std::size_t at = html.find("<svg", begin); at < end; at = html.find("<svg", at + 1)) ++n;
+  return n;
+}
+
+TEST(ReportTest, SlopeExperimentShowsItsTableAndBothFigures) {
+  const std::vector<SlopeSegment> course = {{"flat", "level", 0.0},
+                                            {"up10", "up", 10.0},
+                                            {"down10", "down", 10.0},
+                                            {"across10", "cross", 10.0}};
+  ReportInput in;
+  in.title = "slopes";
+  in.segments = {
+      {"flat", 0.0, 1.0}, {"up10", 1.0, 2.0}, {"down10", 2.0, 3.0}, {"across10", 3.0, 4.0}};
+  std::vector<RunRecord> records;
+  for (const char* set : {"aligned", "vertical"}) {
+    RunSummary s;
+    s.mode = set;
+    s.outcome = RunOutcome::kTimeout;
+    for (const auto& seg : in.segments) {
+      SegmentMetrics m;
+      m.name = seg.name;
+      m.visited = m.crossed = true;
+      m.cot_mean = 20;
+      m.distance_m = m.time_s = 1.0;
+      m.nesm_mean = m.nesm_min = 0.03;
+      s.segments.push_back(m);
+      SegmentPhysics p;
+      p.name = seg.name;
+      p.time_s = 1.0;
+      p.torque_by_joint[2] = {1.0, 1.2, 3.0};
+      s.physics.push_back(p);
+    }
+    records.push_back({set, 1, "d", s, ""});
+    in.runs.push_back({set, 1, false, Walk(0.2, 100.0)});
+  }
+  in.experiment_json =
+      AggregateExperiment("slopes", 1, "aligned", {"aligned", "vertical"}, records, course);
+  StrokeVariant aligned{"aligned", {}, true}, vertical{"vertical", {}, true};
+  vertical.inclination.foot_orientation = control::FootOrientationMode::kVertical;
+  in.stroke_request.variants = {aligned, vertical};
+  in.stroke_request.legs = {LegId::kLeftMiddle};
+  in.strokes = AnalyseStanceStrokes(model::RobotModel(model::RobotConfig{}), in.stroke_request);
+  const std::string html = BuildReportHtml(in);
+  EXPECT_NE(html.find("id='slope-table'"), std::string::npos);
+  EXPECT_NE(html.find("highest slope crossed [deg]"), std::string::npos);
+  EXPECT_NE(html.find("femur torque: mean | peak [N m]"), std::string::npos);
+  // CoT and five joint types, for the up, down and cross ramps.
+  EXPECT_EQ(SvgsInSection(html, "id='torque-cot-vs-slope'"), 18u);
+  EXPECT_NE(html.find("cross: femur mean |tau| [N m]"), std::string::npos);
+  // Alignment, torque per newton and (2) for three slopes, then one drawing per set and slope.
+  EXPECT_EQ(SvgsInSection(html, "id='force-ellipsoid'"), 9u + 6u);
+  EXPECT_NE(html.find("30 deg: alignment |a.g|"), std::string::npos);
+  EXPECT_NE(html.find("id='force-ellipsoid-drawing'"), std::string::npos);
 }
 
 TEST(ReportTest, LinksViewersShowsPicturesAndProfile) {

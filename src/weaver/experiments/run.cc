@@ -48,6 +48,13 @@ SegmentPhysics PhysicsOf(const sim::SegmentDiagnostics& s, const sim::PowerEnerg
   p.joint_torque_rms = s.torque_rms();
   p.speed_lost = s.speed_lost();
   p.distance_m = s.distance_m;
+  p.time_s = s.time_s;
+  p.stance_time_s = s.stance_time_s;
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    p.torque_by_joint[static_cast<std::size_t>(j)] = {
+        s.torque_mean_of_type(j), s.torque_rms_of_type(j),
+        s.torque_peak_by_type[static_cast<std::size_t>(j)]};
+  }
   p.power_w = {e.Mean(e.computers), e.Mean(e.peripherals), e.Mean(e.electronics),
                e.Mean(e.copper),    e.Mean(e.gear),        e.Mean(e.mechanical),
                e.Mean(e.absorbed),  e.Mean(e.regulator),   e.Mean(e.total)};

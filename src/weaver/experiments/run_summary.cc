@@ -36,6 +36,11 @@ double NumOr(const json& j, const char* key, double fallback = std::nan("")) {
 
 json PhysicsToJson(const SegmentPhysics& p) {
   const PowerTerms& w = p.power_w;
+  json torque = json::object();
+  for (std::size_t i = 0; i < kJointsPerLeg; ++i) {
+    const JointTorque& t = p.torque_by_joint[i];
+    torque[kJointNames[i]] = {{"mean", Num(t.mean)}, {"rms", Num(t.rms)}, {"peak", Num(t.peak)}};
+  }
   return {{"name", p.name},
           {"toe_strikes", p.toe_strikes},
           {"stumbles", p.stumbles},
@@ -46,6 +51,9 @@ json PhysicsToJson(const SegmentPhysics& p) {
           {"joint_torque_rms", Num(p.joint_torque_rms)},
           {"speed_lost", Num(p.speed_lost)},
           {"distance_m", Num(p.distance_m)},
+          {"time_s", Num(p.time_s)},
+          {"stance_time_s", Num(p.stance_time_s)},
+          {"torque_by_joint", torque},
           {"power_w",
            {{"computers", Num(w.computers)},
             {"peripherals", Num(w.peripherals)},
@@ -70,6 +78,16 @@ SegmentPhysics PhysicsFromJson(const json& j) {
   p.joint_torque_rms = NumOr(j, "joint_torque_rms", 0.0);
   p.speed_lost = NumOr(j, "speed_lost");
   p.distance_m = NumOr(j, "distance_m");
+  p.time_s = NumOr(j, "time_s", 0.0);
+  p.stance_time_s = NumOr(j, "stance_time_s", 0.0);
+  // Summaries written before issue 12's per-joint torques have none (zeros).
+  if (j.contains("torque_by_joint")) {
+    for (std::size_t i = 0; i < kJointsPerLeg; ++i) {
+      if (!j["torque_by_joint"].contains(kJointNames[i])) continue;
+      const json& t = j["torque_by_joint"][kJointNames[i]];
+      p.torque_by_joint[i] = {NumOr(t, "mean", 0.0), NumOr(t, "rms", 0.0), NumOr(t, "peak", 0.0)};
+    }
+  }
   if (j.contains("power_w")) {
     const json& w = j["power_w"];
     PowerTerms& t = p.power_w;
@@ -142,6 +160,8 @@ std::string ToJson(const RunSummary& s) {
                     {"cot_mean", Num(m.cot_mean)},
                     {"var_roll", Num(m.var_roll)},
                     {"var_pitch", Num(m.var_pitch)},
+                    {"nesm_mean", Num(m.nesm_mean)},
+                    {"nesm_min", Num(m.nesm_min)},
                     {"r_e_mean", Num(m.r_e_mean)},
                     {"h_e_mean", Num(m.h_e_mean)},
                     {"r_p_mean", Num(m.r_p_mean)},
@@ -220,6 +240,8 @@ RunSummary RunSummaryFromJson(const std::string& text) {
     seg.cot_mean = NumOr(m, "cot_mean");
     seg.var_roll = NumOr(m, "var_roll");
     seg.var_pitch = NumOr(m, "var_pitch");
+    seg.nesm_mean = NumOr(m, "nesm_mean");
+    seg.nesm_min = NumOr(m, "nesm_min");
     seg.r_e_mean = NumOr(m, "r_e_mean");
     seg.h_e_mean = NumOr(m, "h_e_mean");
     seg.r_p_mean = NumOr(m, "r_p_mean");

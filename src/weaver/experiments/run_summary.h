@@ -1,11 +1,13 @@
 #pragma once
 /// Result of one run (DESIGN.md `summary.json`), with JSON conversion.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "weaver/experiments/metrics.h"
+#include "weaver/model/leg_id.h"
 
 namespace weaver::experiments {
 
@@ -28,6 +30,13 @@ struct PowerTerms {
   double total = 0.0;        ///< at the battery
 };
 
+/// Delivered torque of one joint type (the six servos of a JointId together) over a segment.
+struct JointTorque {
+  double mean = 0.0;  ///< mean |tau| over servos and time [N m]
+  double rms = 0.0;   ///< RMS over servos and time [N m]
+  double peak = 0.0;  ///< largest |tau| of any of the servos on any control tick [N m]
+};
+
 /// Simulator diagnostics of one segment or of the whole run (issue 9 item 6; criteria in
 /// sim/diagnostics.h), with its power breakdown.
 struct SegmentPhysics {
@@ -41,7 +50,12 @@ struct SegmentPhysics {
   double joint_torque_rms = 0.0;    ///< RMS of the delivered joint torques [N m]
   double speed_lost = 0.0;          ///< 1 - distance / nominal distance of (9) [-]
   double distance_m = 0.0;          ///< true progress along x in the segment [m]
-  PowerTerms power_w;               ///< mean power per term [W]
+  double time_s = 0.0;              ///< time spent in the segment [s]
+  double stance_time_s = 0.0;       ///< leg-seconds in stance with contact [s]
+  /// Delivered torque per joint type, JointId order (summary.json "torque_by_joint", keyed by
+  /// kJointNames).
+  std::array<JointTorque, kJointsPerLeg> torque_by_joint{};
+  PowerTerms power_w;  ///< mean power per term [W]
 };
 
 /// How the feet were oriented over a run and how often the aligned orientation was out of
@@ -69,17 +83,17 @@ struct FaultEventSummary {
 /// One fault the scenario injected and what the robot made of it (summary.json
 /// "injected_faults").
 struct InjectedFaultSummary {
-  std::string kind;            ///< stack::FaultKindName
-  std::string segment;         ///< segment that started it ("" = by time)
-  int target = 0;              ///< bus, servo or leg, by kind
-  double magnitude = 0.0;      ///< by kind
-  double duration_s = 0.0;     ///< scheduled length [s] (-1: to the end)
-  double started_s = -1.0;     ///< robot clock when it began [s] (-1: never reached)
-  double ended_s = -1.0;       ///< when it ended [s] (-1: lasted to the end of the run)
-  bool detected = false;       ///< a matching detection came while it was active
-  std::string detected_as;     ///< the first such detection
-  double reaction_s = -1.0;    ///< detection time minus start [s] (-1: not detected)
-  std::string response;        ///< what the controller did ("safe_stop" if it stopped for it)
+  std::string kind;          ///< stack::FaultKindName
+  std::string segment;       ///< segment that started it ("" = by time)
+  int target = 0;            ///< bus, servo or leg, by kind
+  double magnitude = 0.0;    ///< by kind
+  double duration_s = 0.0;   ///< scheduled length [s] (-1: to the end)
+  double started_s = -1.0;   ///< robot clock when it began [s] (-1: never reached)
+  double ended_s = -1.0;     ///< when it ended [s] (-1: lasted to the end of the run)
+  bool detected = false;     ///< a matching detection came while it was active
+  std::string detected_as;   ///< the first such detection
+  double reaction_s = -1.0;  ///< detection time minus start [s] (-1: not detected)
+  std::string response;      ///< what the controller did ("safe_stop" if it stopped for it)
   /// When the response began, after the start [s]: the safe stop or the fallback may come
   /// after the first detection (-1: not detected).
   double response_s = -1.0;

@@ -1,5 +1,8 @@
 #include "weaver/sim/diagnostics.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "weaver/sim/world.h"
 
 namespace weaver::sim {
@@ -26,6 +29,11 @@ void Diagnostics::Add(int segment, const SegmentDiagnostics& d) {
     s.torque_limit_s += d.torque_limit_s;
     s.servo_time_s += d.servo_time_s;
     s.torque_sq_s += d.torque_sq_s;
+    for (std::size_t j = 0; j < kJointsPerLeg; ++j) {
+      s.torque_abs_s_by_type[j] += d.torque_abs_s_by_type[j];
+      s.torque_sq_s_by_type[j] += d.torque_sq_s_by_type[j];
+      s.torque_peak_by_type[j] = std::max(s.torque_peak_by_type[j], d.torque_peak_by_type[j]);
+    }
     s.overload_trips += d.overload_trips;
     s.time_s += d.time_s;
     s.distance_m += d.distance_m;
@@ -91,7 +99,13 @@ void Diagnostics::Update(const World& world, const DiagnosticsInput& input, doub
   const auto& outputs = world.servo_outputs();
   const auto& states = world.servo_states();
   for (std::size_t i = 0; i < kNumJoints; ++i) {
-    d.torque_sq_s += outputs[i].torque * outputs[i].torque * dt;
+    const double tau = outputs[i].torque;
+    d.torque_sq_s += tau * tau * dt;
+    // JointIndex is leg-major: i % kJointsPerLeg is the joint type.
+    const std::size_t type = i % kJointsPerLeg;
+    d.torque_abs_s_by_type[type] += std::abs(tau) * dt;
+    d.torque_sq_s_by_type[type] += tau * tau * dt;
+    d.torque_peak_by_type[type] = std::max(d.torque_peak_by_type[type], std::abs(tau));
     if (outputs[i].limited) {
       d.torque_limit_s += dt;
       limit_s_[i] += dt;

@@ -41,13 +41,19 @@ inline constexpr double kStumbleLossTime = 0.05;
 /// Totals of one segment (or of the whole course).
 struct SegmentDiagnostics {
   std::string name;
-  int toe_strikes = 0;              ///< swing-phase collisions [-]
-  int stumbles = 0;                 ///< stance feet losing ground (criterion above) [-]
-  double stance_slip_m = 0.0;       ///< summed over legs [m]
-  double stance_time_s = 0.0;       ///< leg-seconds in stance with contact [s]
-  double torque_limit_s = 0.0;      ///< servo-seconds at the torque limit [s]
-  double servo_time_s = 0.0;        ///< servo-seconds observed (30 x time) [s]
-  double torque_sq_s = 0.0;         ///< integral of the squared delivered servo torque [N^2 m^2 s]
+  int toe_strikes = 0;          ///< swing-phase collisions [-]
+  int stumbles = 0;             ///< stance feet losing ground (criterion above) [-]
+  double stance_slip_m = 0.0;   ///< summed over legs [m]
+  double stance_time_s = 0.0;   ///< leg-seconds in stance with contact [s]
+  double torque_limit_s = 0.0;  ///< servo-seconds at the torque limit [s]
+  double servo_time_s = 0.0;    ///< servo-seconds observed (30 x time) [s]
+  double torque_sq_s = 0.0;     ///< integral of the squared delivered servo torque [N^2 m^2 s]
+  /// Per joint type (JointId order, the six servos of a type together): integrals of |tau| and
+  /// tau^2 of the delivered torque over time [N m s, N^2 m^2 s], and the largest |tau| of any
+  /// servo of the type on any control tick [N m] (issue 12: which joint carries a slope).
+  std::array<double, kJointsPerLeg> torque_abs_s_by_type{};
+  std::array<double, kJointsPerLeg> torque_sq_s_by_type{};
+  std::array<double, kJointsPerLeg> torque_peak_by_type{};
   int overload_trips = 0;           ///< Overload errors raised [-]
   double time_s = 0.0;              ///< time spent in the segment [s]
   double distance_m = 0.0;          ///< true displacement along the course (x) [m]
@@ -61,6 +67,18 @@ struct SegmentDiagnostics {
   /// RMS over servos and time of the delivered joint torque [N m].
   double torque_rms() const {
     return servo_time_s > 0.0 ? std::sqrt(torque_sq_s / servo_time_s) : 0.0;
+  }
+  /// Mean |tau| over the six servos of joint type `j` and time [N m].
+  double torque_mean_of_type(int j) const {
+    return servo_time_s > 0.0
+               ? torque_abs_s_by_type[static_cast<std::size_t>(j)] / (servo_time_s / kNumLegs)
+               : 0.0;
+  }
+  /// RMS over the six servos of joint type `j` and time [N m].
+  double torque_rms_of_type(int j) const {
+    return servo_time_s > 0.0 ? std::sqrt(torque_sq_s_by_type[static_cast<std::size_t>(j)] /
+                                          (servo_time_s / kNumLegs))
+                              : 0.0;
   }
   /// 1 - distance / nominal distance [-]; 0 when the nominal distance is 0.
   double speed_lost() const {

@@ -65,6 +65,17 @@ TEST_F(DiagnosticsTest, StandingStillIsCleanAndLosesAllNominalSpeed) {
   EXPECT_NEAR(t.servo_time_s, 30.0, 1e-9);
   EXPECT_NEAR(t.nominal_distance_m, 0.1, 1e-9);
   EXPECT_NEAR(t.speed_lost(), 1.0, 0.05);
+  // Per joint type: the five types' squared torques make up the total, mean <= RMS <= peak,
+  // and standing, the femurs carry the body while the coxae (vertical axes) carry almost nothing.
+  double sq = 0.0;
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    sq += t.torque_sq_s_by_type[static_cast<std::size_t>(j)];
+    EXPECT_LE(t.torque_mean_of_type(j), t.torque_rms_of_type(j) + 1e-12) << j;
+    EXPECT_LE(t.torque_rms_of_type(j), t.torque_peak_by_type[static_cast<std::size_t>(j)]) << j;
+  }
+  EXPECT_NEAR(sq, t.torque_sq_s, 1e-9 * t.torque_sq_s);
+  const int femur = static_cast<int>(JointId::kFemur), coxa = static_cast<int>(JointId::kCoxa);
+  EXPECT_GT(t.torque_rms_of_type(femur), 3.0 * t.torque_rms_of_type(coxa));
 }
 
 TEST_F(DiagnosticsTest, CountsAnEarlySwingContactAndALostStanceFoot) {
