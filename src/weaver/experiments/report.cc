@@ -15,6 +15,7 @@ namespace weaver::experiments {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<std::string> kColors = {"#222222", "#1f77b4", "#d62728",
                                           "#2ca02c", "#9467bd", "#ff7f0e"};
 
@@ -352,10 +353,10 @@ struct PointSeries {
 /// 0 (or the data's minimum when it is negative) to the largest value plus its error.
 std::string Panel(const std::string& title, const std::string& x_label,
                   const std::vector<PointSeries>& series, double x_lo, double x_hi,
-                  const std::vector<double>& x_ticks, int x_digits, double W = 280,
-                  double H = 175) {
+                  const std::vector<double>& x_ticks, int x_digits, double W = 280, double H = 175,
+                  bool from_zero = true) {
   const double L = 46, R = 8, T = 20, B = 34;
-  double y_lo = 0.0, y_hi = 0.0;
+  double y_lo = from_zero ? 0.0 : kInf, y_hi = from_zero ? 0.0 : -kInf;
   for (const auto& s : series) {
     for (std::size_t i = 0; i < s.y.size(); ++i) {
       const double e = i < s.err.size() && std::isfinite(s.err[i]) ? s.err[i] : 0.0;
@@ -364,8 +365,11 @@ std::string Panel(const std::string& title, const std::string& x_label,
       y_lo = std::min(y_lo, s.y[i] - e);
     }
   }
-  if (y_hi - y_lo <= 0.0) y_hi = y_lo + 1.0;
-  y_hi += 0.08 * (y_hi - y_lo);
+  if (!std::isfinite(y_lo) || !std::isfinite(y_hi)) y_lo = y_hi = 0.0;
+  if (y_hi - y_lo <= 1e-9) y_hi = y_lo + (from_zero ? 1.0 : std::max(1e-3, 0.1 * std::abs(y_lo)));
+  const double pad = 0.08 * (y_hi - y_lo);
+  y_hi += pad;
+  if (!from_zero) y_lo -= pad;
   auto px = [&](double x) { return L + (W - L - R) * (x - x_lo) / (x_hi - x_lo); };
   auto py = [&](double y) { return H - B - (H - T - B) * (y - y_lo) / (y_hi - y_lo); };
   std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
@@ -545,6 +549,11 @@ std::string SlopeFigure(const nlohmann::json& j, const std::vector<std::string>&
 std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
                             const StrokeRequest& request, const std::vector<std::string>& modes,
                             LegId leg) {
+  // The leg asked for, or the first one analysed when that one was not.
+  if (std::none_of(strokes.begin(), strokes.end(),
+                   [leg](const StrokeAnalysis& a) { return a.leg == leg; })) {
+    leg = strokes.front().leg;
+  }
   std::vector<double> slopes = request.slopes_deg;
   const double h = request.stroke_half_length;
   auto find = [&](const std::string& v, double slope) -> const StrokeAnalysis* {
@@ -565,7 +574,8 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
       "legs in force_ellipsoid.json). Top row: |strongest force axis &middot; gravity| (what "
       "the aligned orientation maximises at the nominal stance foot). Middle: the joint torque "
       "norm ||J<sub>v</sub><sup>T</sup> &gcirc;|| that holds one newton of foot force along "
-      "gravity. Bottom: the velocity ellipsoid volume (2). Open markers: the orientation is not "
+      "gravity. Bottom: the velocity ellipsoid volume (2). The y axes of this figure do not start "
+      "at 0. Open markers: the orientation is not "
       "exactly reachable there (the controller then blends towards the vertical tarsus).</p>"
       "<div style='display:flex;flex-wrap:wrap;gap:4px'>";
   std::vector<double> ticks = {h, h / 2, 0.0, -h / 2, -h};
@@ -593,7 +603,7 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
         series.push_back(s);
       }
       html += Panel(Fmt(slope, 0) + " deg: " + row.title, "stroke position [m] (front to rear)",
-                    series, h * 1.08, -h * 1.08, ticks, 2, 290, 165);
+                    series, h * 1.08, -h * 1.08, ticks, 2, 290, 165, false);
     }
   }
   html += "</div>";
@@ -607,8 +617,9 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
   if (!(largest > 0.0)) return html;
   html +=
       "<p>The force ellipsoid {f : ||J<sub>v</sub><sup>T</sup> f|| &le; 1} projected on the "
-      "vertical plane through the direction of travel (x forward, z up), at five points of the "
-      "stroke, for each set (rows) and slope (columns); the grey arrow is gravity, the line "
+      "vertical plane through the direction of travel (forward to the right, z up: in stance "
+      "the foot moves from right to left), at five points of the stroke, for each set (rows) and "
+      "slope (columns); the grey arrow is gravity, the line "
       "through the feet the ground. Semi-axes drawn to one scale (the longest: " +
       Fmt(largest, 0) +
       " N per N m of torque norm). The longer the ellipse along gravity, the less torque the leg "
@@ -651,9 +662,9 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
                (p.status != kinematics::IkStatus::kReached ? " stroke-dasharray='3,2'" : "") +
                "/><circle cx='" + Fmt(cx, 1) + "' cy='" + Fmt(cy, 1) + "' r='1.8' fill='black'/>";
       }
-      svg += "<text x='6' y='" + Fmt(H - 6, 0) + "' fill='#555'>front &#8594; right; align. " +
+      svg += "<text x='6' y='" + Fmt(H - 6, 0) + "' fill='#555'>means: align. " +
              Fmt(a->alignment_mean, 3) + ", torque/N " + Fmt(a->torque_per_newton_mean, 3) +
-             " (stroke means)</text>";
+             "; forward &#8594;</text>";
       html += svg + "</svg>";
     }
   }

@@ -69,7 +69,8 @@ struct ReportInput {
   /// and what it was asked for.
   std::vector<StrokeAnalysis> strokes;
   StrokeRequest stroke_request;
-  LegId stroke_leg = LegId::kLeftMiddle;  ///< the leg the stroke figure shows
+  /// The leg the stroke figure shows (LF: up a ramp the front legs differ most between sets).
+  LegId stroke_leg = LegId::kLeftFront;
 };
 
 std::string BuildReportHtml(const ReportInput& input);

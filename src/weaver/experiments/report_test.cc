@@ -129,7 +129,7 @@ TEST(ReportTest, SlopeExperimentShowsItsTableAndBothFigures) {
   StrokeVariant aligned{"aligned", {}, true}, vertical{"vertical", {}, true};
   vertical.inclination.foot_orientation = control::FootOrientationMode::kVertical;
   in.stroke_request.variants = {aligned, vertical};
-  in.stroke_request.legs = {LegId::kLeftMiddle};
+  in.stroke_request.legs = {LegId::kLeftMiddle};  // not the figure's default leg (LF)
   in.strokes = AnalyseStanceStrokes(model::RobotModel(model::RobotConfig{}), in.stroke_request);
   const std::string html = BuildReportHtml(in);
   EXPECT_NE(html.find("id='slope-table'"), std::string::npos);
@@ -142,6 +142,7 @@ TEST(ReportTest, SlopeExperimentShowsItsTableAndBothFigures) {
   EXPECT_EQ(SvgsInSection(html, "id='force-ellipsoid'"), 9u + 6u);
   EXPECT_NE(html.find("30 deg: alignment |a.g|"), std::string::npos);
   EXPECT_NE(html.find("id='force-ellipsoid-drawing'"), std::string::npos);
+  EXPECT_NE(html.find("Leg LM (paper leg 2)"), std::string::npos);  // the one analysed
 }
 
 TEST(ReportTest, LinksViewersShowsPicturesAndProfile) {

@@ -71,13 +71,13 @@ struct SegmentDiagnostics {
   /// Mean |tau| over the six servos of joint type `j` and time [N m].
   double torque_mean_of_type(int j) const {
     return servo_time_s > 0.0
-               ? torque_abs_s_by_type[static_cast<std::size_t>(j)] / (servo_time_s / kNumLegs)
+               ? torque_abs_s_by_type[static_cast<std::size_t>(j)] / (servo_time_s / kJointsPerLeg)
                : 0.0;
   }
   /// RMS over the six servos of joint type `j` and time [N m].
   double torque_rms_of_type(int j) const {
     return servo_time_s > 0.0 ? std::sqrt(torque_sq_s_by_type[static_cast<std::size_t>(j)] /
-                                          (servo_time_s / kNumLegs))
+                                          (servo_time_s / kJointsPerLeg))
                               : 0.0;
   }
   /// 1 - distance / nominal distance [-]; 0 when the nominal distance is 0.
