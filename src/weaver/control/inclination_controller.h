@@ -35,7 +35,7 @@ struct InclinationConfig {
   /// Node spacing of the foot-alignment tables over the body's reference roll and pitch [rad]
   /// (control/alignment_table.h). Chosen: 0.03 (1.7 deg), where the interpolated orientation
   /// scores within 0.01 of the exact search's (AlignmentTableTest); the tables are solved at
-  /// construction (~15 x 15 nodes per leg, ~0.1 s for six legs).
+  /// construction (15 x 15 nodes per leg at the shipped bounds).
   double align_table_step = 0.03;
   /// Foot orientation of every leg: the paper's gravity-aligned force ellipsoid (sec 3.2, 4.2.3)
   /// or the vertical tarsus, for comparing what the fifth joint buys (issue 12).

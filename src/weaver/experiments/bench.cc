@@ -82,6 +82,65 @@ double PhysicsOnlyRtf(const WeaverConfig& config, const model::RobotModel& model
 // minimum wall time is kept: on a shared machine that removes the preemption by other
 // processes from the tick figures without hiding the tick's own cost.
 constexpr int kTickRepeats = 3;
+// Walks that time every stage of Update (separately: the stage clocks add to the tick).
+constexpr int kStageRepeats = 2;
+
+// One closed-loop walk of the testbed with a fresh robot and controller.
+struct Walk {
+  LoopResult loop;
+  double wall_s = 0.0;
+  double sim_s = 0.0;
+};
+Walk WalkOnce(const WeaverConfig& config, const model::RobotModel& model,
+              const sim::Terrain& terrain, const LoopOptions& options) {
+  sim::SimulatedRobot robot(model, config.sim, terrain, 1, true);
+  stack::Controller controller(config.stack, model);
+  controller.SetPath(terrain.waypoints);
+  const auto start = Clock::now();
+  Walk walk;
+  walk.loop = RunClosedLoop(robot, controller, options);
+  walk.wall_s = Seconds(start, Clock::now());
+  walk.sim_s = robot.world().time();
+  return walk;
+}
+
+// Each tick's minimum over walks of the same length (shorter walks end the comparison).
+std::vector<double> TickMinimum(const std::vector<std::vector<double>>& walks) {
+  if (walks.empty()) return {};
+  std::vector<double> m = walks.front();
+  for (const std::vector<double>& w : walks) {
+    m.resize(std::min(m.size(), w.size()));
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] = std::min(m[i], w[i]);
+  }
+  return m;
+}
+
+// p50, p99 and max of each stage of Update, each tick's minimum over kStageRepeats walks.
+nlohmann::json StageFigures(const WeaverConfig& config, const model::RobotModel& model,
+                            const sim::Terrain& terrain, LoopOptions options) {
+  options.time_ticks = false;
+  options.time_stages = true;
+  std::vector<std::vector<stack::StageTimes>> walks;
+  for (int r = 0; r < kStageRepeats; ++r) {
+    walks.push_back(WalkOnce(config, model, terrain, options).loop.stage_us);
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (int k = 0; k < stack::kNumControllerStages; ++k) {
+    std::vector<std::vector<double>> per_walk;
+    for (const auto& w : walks) {
+      std::vector<double> v;
+      v.reserve(w.size());
+      for (const stack::StageTimes& t : w) v.push_back(t[static_cast<std::size_t>(k)]);
+      per_walk.push_back(std::move(v));
+    }
+    const std::vector<double> us = TickMinimum(per_walk);
+    out[stack::kControllerStageNames[static_cast<std::size_t>(k)]] = {
+        {"p50", Percentile(us, 50.0)},
+        {"p99", Percentile(us, 99.0)},
+        {"max", Percentile(us, 100.0)}};
+  }
+  return out;
+}
 
 void FullStack(const WeaverConfig& config, const model::RobotModel& model,
                const sim::Terrain& terrain, double budget, nlohmann::json* j) {
@@ -89,50 +148,43 @@ void FullStack(const WeaverConfig& config, const model::RobotModel& model,
   // Stand for startup_time, then walk long enough for many foot-plane changes (~2 per stride).
   options.max_time_s = config.stack.controller.startup_time + 10.0 * std::max(1.0, budget);
   options.time_ticks = true;
-  std::vector<double> tick_min_us;
+  options.reserve_ticks =
+      static_cast<std::size_t>(options.max_time_s * config.sim.physics.control_rate) + 16;
+  std::vector<std::vector<double>> tick_walks;
+  Walk first;
   for (int repeat = 0; repeat < kTickRepeats; ++repeat) {
-    sim::SimulatedRobot robot(model, config.sim, terrain, 1, true);
-    stack::Controller controller(config.stack, model);
-    controller.SetPath(terrain.waypoints);
-    options.reserve_ticks =
-        static_cast<std::size_t>(options.max_time_s / robot.control_period()) + 16;
-    const auto start = Clock::now();
-    const LoopResult loop = RunClosedLoop(robot, controller, options);
-    const double wall = Seconds(start, Clock::now());
-    if (repeat == 0) {
-      tick_min_us = loop.tick_us;
-      (*j)["full_stack_rtf"] = robot.world().time() / wall;
-      (*j)["controller_tick_single_run_p99_us"] = Percentile(loop.tick_us, 99.0);
-      (*j)["controller_tick_single_run_max_us"] = Percentile(loop.tick_us, 100.0);
-    } else {
-      for (std::size_t i = 0; i < std::min(tick_min_us.size(), loop.tick_us.size()); ++i) {
-        tick_min_us[i] = std::min(tick_min_us[i], loop.tick_us[i]);
-      }
-    }
-    if (repeat + 1 < kTickRepeats) continue;
-    const std::vector<double>& us = tick_min_us;
-    (*j)["controller_tick_us"] =
-        us.empty() ? 0.0
-                   : std::accumulate(us.begin(), us.end(), 0.0) / static_cast<double>(us.size());
-    (*j)["controller_tick_p50_us"] = Percentile(us, 50.0);
-    (*j)["controller_tick_p99_us"] = Percentile(us, 99.0);
-    (*j)["controller_tick_max_us"] = Percentile(us, 100.0);
-    (*j)["controller_ticks_timed"] = us.size();
-    (*j)["controller_tick_repeats"] = kTickRepeats;
-    if (loop.frames == 0) {
-      (*j)["render_error"] = robot.camera_error();
-      return;
-    }
-    (*j)["perception_frame_ms"] = 1e3 * loop.stereo_frame_s / static_cast<double>(loop.frames);
-    // Rendering alone, on the final pose.
-    stack::StereoFrame frame;
-    (*j)["render_frame_ms"] = 1e3 * TimePerCall(budget, [&] { robot.RenderStereo(&frame); });
-    // Stereo matching alone on the last frame.
-    perception::StereoMatcher matcher(config.stack.exteroceptive.stereo);
-    const perception::StereoImages images{frame.left, frame.right, frame.channels, frame.bottom_up};
-    (*j)["stereo_frame_ms"] =
-        1e3 * TimePerCall(budget, [&] { matcher.Match(images, model.camera_intrinsics()); });
+    Walk walk = WalkOnce(config, model, terrain, options);
+    tick_walks.push_back(walk.loop.tick_us);
+    if (repeat == 0) first = std::move(walk);
   }
+  (*j)["full_stack_rtf"] = first.sim_s / first.wall_s;
+  (*j)["controller_tick_single_run_p99_us"] = Percentile(first.loop.tick_us, 99.0);
+  (*j)["controller_tick_single_run_max_us"] = Percentile(first.loop.tick_us, 100.0);
+  const std::vector<double> us = TickMinimum(tick_walks);
+  (*j)["controller_tick_us"] =
+      us.empty() ? 0.0
+                 : std::accumulate(us.begin(), us.end(), 0.0) / static_cast<double>(us.size());
+  (*j)["controller_tick_p50_us"] = Percentile(us, 50.0);
+  (*j)["controller_tick_p99_us"] = Percentile(us, 99.0);
+  (*j)["controller_tick_max_us"] = Percentile(us, 100.0);
+  (*j)["controller_ticks_timed"] = us.size();
+  (*j)["controller_tick_repeats"] = kTickRepeats;
+  (*j)["controller_stage_us"] = StageFigures(config, model, terrain, options);
+  (*j)["controller_stage_repeats"] = kStageRepeats;
+  const LoopResult& loop = first.loop;
+  // Rendering and stereo matching alone, at the start of the course.
+  sim::SimulatedRobot robot(model, config.sim, terrain, 1, true);
+  if (loop.frames == 0) {
+    (*j)["render_error"] = robot.camera_error();
+    return;
+  }
+  (*j)["perception_frame_ms"] = 1e3 * loop.stereo_frame_s / static_cast<double>(loop.frames);
+  stack::StereoFrame frame;
+  (*j)["render_frame_ms"] = 1e3 * TimePerCall(budget, [&] { robot.RenderStereo(&frame); });
+  perception::StereoMatcher matcher(config.stack.exteroceptive.stereo);
+  const perception::StereoImages images{frame.left, frame.right, frame.channels, frame.bottom_up};
+  (*j)["stereo_frame_ms"] =
+      1e3 * TimePerCall(budget, [&] { matcher.Match(images, model.camera_intrinsics()); });
 }
 
 }  // namespace

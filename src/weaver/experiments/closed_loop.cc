@@ -25,6 +25,11 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
                          const FrameObserver& on_frame) {
   LoopResult result;
   if (options.time_ticks) result.tick_us.reserve(options.reserve_ticks);
+  stack::StageTimes stages{};
+  if (options.time_stages) {
+    result.stage_us.reserve(options.reserve_ticks);
+    controller.set_stage_timer(&stages);
+  }
   const double dt = robot.control_period();
   stack::JointCommands stand;
   stand.q_goal = controller.standing_goals();
@@ -37,19 +42,14 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
       break;
     }
     robot.Read(&m);
-    // A camera frame is processed with the pose of the previous tick, then the tick runs.
-    if (robot.ReadStereo(&frame)) {
-      const auto f0 = Clock::now();
-      controller.ProcessStereoFrame(frame);
-      result.stereo_frame_s += 1e-6 * Micros(f0, Clock::now());
-      ++result.frames;
-      if (on_frame) on_frame(frame);
-    }
     const auto t0 = Clock::now();
     const stack::ControllerStatus status = controller.Update(m, dt);
     const auto t1 = Clock::now();
     if (options.time_ticks && result.tick_us.size() < result.tick_us.capacity()) {
       result.tick_us.push_back(Micros(t0, t1));
+    }
+    if (options.time_stages && result.stage_us.size() < result.stage_us.capacity()) {
+      result.stage_us.push_back(stages);
     }
     std::vector<double>* window = options.tick_window;
     if (window != nullptr && window->size() < window->capacity()) {
@@ -57,6 +57,16 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
     }
     if (status == stack::ControllerStatus::kRejected) ++result.rejected_ticks;
     robot.Write(controller.commands());
+    // The goals are out first; then a camera frame of this period, with this tick's pose, so
+    // that camera work (milliseconds) never delays a tick nor leaves it a cold cache. Its r_e
+    // and h_e reach the map for the next tick.
+    if (robot.ReadStereo(&frame)) {
+      const auto f0 = Clock::now();
+      controller.ProcessStereoFrame(frame);
+      result.stereo_frame_s += 1e-6 * Micros(f0, Clock::now());
+      ++result.frames;
+      if (on_frame) on_frame(frame);
+    }
     ++result.ticks;
     const bool finished = controller.finished();
     const bool keep = on_tick ? on_tick(m) : true;
@@ -77,6 +87,7 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
       break;
     }
   }
+  if (options.time_stages) controller.set_stage_timer(nullptr);
   robot.Stop();
   return result;
 }

@@ -3,9 +3,9 @@
 /// now, the Dynamixel hardware next): `run`, `bench` and the tests drive it the same way.
 ///
 ///   robot.Start(standing goals)
-///   per tick: robot.WaitForTick() -> robot.Read(m) -> [robot.ReadStereo(frame) ->
-///             controller.ProcessStereoFrame(frame)] -> controller.Update(m, dt) ->
-///             robot.Write(controller.commands()) -> observer
+///   per tick: robot.WaitForTick() -> robot.Read(m) -> controller.Update(m, dt) ->
+///             robot.Write(controller.commands()) -> [robot.ReadStereo(frame) ->
+///             controller.ProcessStereoFrame(frame)] -> observer
 ///   robot.Stop()
 
 #include <chrono>
@@ -36,6 +36,10 @@ struct LoopOptions {
   /// controller); the samples are reserved up front for this many ticks.
   bool time_ticks = false;
   std::size_t reserve_ticks = 0;  ///< capacity of tick_us (no allocation inside the loop)
+  /// Also time every stage of every Update (Controller::set_stage_timer) into stage_us, reserved
+  /// like tick_us. The stage clocks add to the Update's own time, so a benchmark times stages
+  /// and whole ticks in separate walks.
+  bool time_stages = false;
   /// When set, the wall time of every Update [us] is also appended here while it has spare
   /// capacity: the caller reserves it and empties it window by window (LoopHealthLog).
   std::vector<double>* tick_window = nullptr;
@@ -43,12 +47,13 @@ struct LoopOptions {
 
 /// What the loop measured.
 struct LoopResult {
-  LoopEnd end = LoopEnd::kTimeout;   ///< why the loop ended
-  std::uint64_t ticks = 0;           ///< control ticks run
-  std::uint64_t frames = 0;          ///< stereo frames handed to the controller
-  std::uint64_t rejected_ticks = 0;  ///< ticks the controller rejected (goals held)
-  std::vector<double> tick_us;       ///< wall time of each Update [us] (time_ticks)
-  double stereo_frame_s = 0.0;       ///< total wall time in ProcessStereoFrame [s]
+  LoopEnd end = LoopEnd::kTimeout;          ///< why the loop ended
+  std::uint64_t ticks = 0;                  ///< control ticks run
+  std::uint64_t frames = 0;                 ///< stereo frames handed to the controller
+  std::uint64_t rejected_ticks = 0;         ///< ticks the controller rejected (goals held)
+  std::vector<double> tick_us;              ///< wall time of each Update [us] (time_ticks)
+  std::vector<stack::StageTimes> stage_us;  ///< each Update's stage times [us] (time_stages)
+  double stereo_frame_s = 0.0;              ///< total wall time in ProcessStereoFrame [s]
 };
 
 /// Called after each tick with the measurements of the tick; the controller's data and the

@@ -6,6 +6,11 @@
 
 #include <cmath>
 
+#include "weaver/experiments/closed_loop.h"
+#include "weaver/sim/scenario.h"
+#include "weaver/sim/simulated_robot.h"
+#include "weaver/sim/terrain.h"
+
 namespace weaver::experiments {
 namespace {
 
@@ -33,6 +38,34 @@ TEST(RunTest, WalksOneMetreStraightOnFlatGround) {
   EXPECT_EQ(s.faults.at(2).first, "ik_out_of_reach");
   EXPECT_EQ(s.faults.at(2).second, 0);
   EXPECT_TRUE(std::isfinite(s.cot_mean));
+}
+
+// The benchmark's stage timer: one entry per tick, every stage timed once the robot walks, and
+// the stages of a tick fit inside it (the tick is timed in the same loop, clocks included).
+TEST(RunTest, StageTimerTimesEveryStageOfEveryTick) {
+  const WeaverConfig config = FastConfig();
+  const model::RobotModel model(config.stack.robot, config.camera);
+  const sim::Terrain terrain = sim::BuildTerrain(sim::LoadScenario(Data("flat_1m.yaml")));
+  sim::SimulatedRobot robot(model, config.sim, terrain, 1, false);
+  stack::Controller controller(config.stack, model);
+  controller.SetPath(terrain.waypoints);
+  LoopOptions options;
+  options.max_time_s = config.stack.controller.startup_time + 1.0;
+  options.time_ticks = true;
+  options.time_stages = true;
+  options.reserve_ticks = 400;
+  const LoopResult loop = RunClosedLoop(robot, controller, options);
+  ASSERT_EQ(loop.stage_us.size(), loop.ticks);
+  ASSERT_EQ(loop.tick_us.size(), loop.ticks);
+  const stack::StageTimes& last = loop.stage_us.back();
+  for (int k = 0; k < stack::kNumControllerStages; ++k) {
+    EXPECT_GT(last[static_cast<std::size_t>(k)], 0.0) << stack::kControllerStageNames[k];
+  }
+  for (std::size_t i = 0; i < loop.ticks; ++i) {
+    double sum = 0.0;
+    for (double us : loop.stage_us[i]) sum += us;
+    EXPECT_LE(sum, loop.tick_us[i]) << "tick " << i;
+  }
 }
 
 TEST(RunTest, StepsOntoBlocks) {

@@ -1,6 +1,7 @@
 #include "weaver/stack/controller.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "weaver/common/angles.h"
@@ -92,13 +93,28 @@ void Controller::SetInitialPose(const estimation::PoseEstimate& initial) {
   odometry_started_ = true;
 }
 
+template <class F>
+void Controller::Timed(ControllerStage id, F&& stage) {
+  if (stage_times_ == nullptr) {
+    stage();
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  stage();
+  const auto t1 = std::chrono::steady_clock::now();
+  (*stage_times_)[static_cast<std::size_t>(id)] =
+      std::chrono::duration<double, std::micro>(t1 - t0).count();
+}
+
 ControllerStatus Controller::Update(const Measurements& m, double dt) {
+  if (stage_times_ != nullptr) stage_times_->fill(0.0);
   ++faults_.ticks;
   const double joint_stamp = std::min(m.joints.stamp[0], m.joints.stamp[1]);
   if (m.t - joint_stamp > config_.controller.stale_timeout) ++faults_.stale_joints;
   if (m.t - m.imu.stamp > config_.controller.stale_timeout) ++faults_.stale_imu;
   // Supervise: faults decide what this tick may do.
-  const SupervisorDecision& decision = supervisor_.Update(m);
+  Timed(ControllerStage::kSupervise, [&] { supervisor_.Update(m); });
+  const SupervisorDecision& decision = supervisor_.decision();
   if (decision.safe_stop) {
     SafeStop(m.t);
     return ControllerStatus::kStopping;
@@ -116,16 +132,16 @@ ControllerStatus Controller::Update(const Measurements& m, double dt) {
   if (decision.camera_fallback) ++faults_.camera_fallback_ticks;
   if (decision.gyro_from_attitude) ++faults_.gyro_replaced_ticks;
   const std::uint64_t invalid_before = faults_.invalid_pose;
-  Estimate(m);
-  Assess();
-  Navigate();
-  Perceive();
-  Adapt();
-  Stride(dt);
-  Proprioceive();
-  Incline();
-  Comply(dt);
-  SolveLegs();
+  Timed(ControllerStage::kEstimate, [&] { Estimate(m); });
+  Timed(ControllerStage::kAssess, [&] { Assess(); });
+  Timed(ControllerStage::kNavigate, [&] { Navigate(); });
+  Timed(ControllerStage::kPerceive, [&] { Perceive(); });
+  Timed(ControllerStage::kAdapt, [&] { Adapt(); });
+  Timed(ControllerStage::kStride, [&] { Stride(dt); });
+  Timed(ControllerStage::kProprioceive, [&] { Proprioceive(); });
+  Timed(ControllerStage::kIncline, [&] { Incline(); });
+  Timed(ControllerStage::kComply, [&] { Comply(dt); });
+  Timed(ControllerStage::kSolveLegs, [&] { SolveLegs(); });
   commands_.stamp = m.t;
   const bool degraded = faults_.invalid_pose != invalid_before || decision.camera_fallback ||
                         decision.gyro_from_attitude;

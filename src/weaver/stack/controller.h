@@ -110,6 +110,29 @@ struct ControllerFaults {
   }
 };
 
+/// The stages of Controller::Update in the order they run (docs/architecture.md).
+enum class ControllerStage {
+  kSupervise,
+  kEstimate,
+  kAssess,
+  kNavigate,
+  kPerceive,
+  kAdapt,
+  kStride,
+  kProprioceive,
+  kIncline,
+  kComply,
+  kSolveLegs,
+};
+/// Number of ControllerStage values.
+inline constexpr int kNumControllerStages = 11;
+/// Names of ControllerStage for benchmarks and logs (index = enumerator).
+inline constexpr std::array<const char*, kNumControllerStages> kControllerStageNames = {
+    "supervise", "estimate",     "assess",  "navigate", "perceive",  "adapt",
+    "stride",    "proprioceive", "incline", "comply",   "solve_legs"};
+/// Wall time of each stage of one Update [us]; 0 for a stage the tick did not reach.
+using StageTimes = std::array<double, kNumControllerStages>;
+
 /// Outcome of one control tick.
 enum class ControllerStatus {
   kOk,        ///< goals computed from fresh measurements
@@ -207,6 +230,10 @@ class Controller {
   /// commands() afterwards (held from the last good tick when the status is kRejected).
   ControllerStatus Update(const Measurements& m, double dt);
 
+  /// From now on every Update writes the wall time of each of its stages into `*times`
+  /// (nullptr, the default: off). For benchmarks: it costs one clock read per stage.
+  void set_stage_timer(StageTimes* times) { stage_times_ = times; }
+
   /// One stereo frame (camera rate): exteroceptive perception with the pose of the last
   /// Update and the model's camera, then r_e, h_e into the terrain map.
   const perception::ExteroceptiveResult& ProcessStereoFrame(const StereoFrame& frame);
@@ -235,6 +262,9 @@ class Controller {
   const std::array<double, kNumJoints>& standing_goals() const { return standing_goals_; }
 
  private:
+  /// Runs `stage` as the ControllerStage `id`, timed when the stage timer is on.
+  template <class F>
+  void Timed(ControllerStage id, F&& stage);
   void SafeStop(double t);
   void Estimate(const Measurements& m);
   void EstimatePose(const Measurements& m);
@@ -274,9 +304,10 @@ class Controller {
   double stop_start_ = -1.0;
   bool stopped_ = false;
   double walk_start_ = -1.0;
-  double nesm_running_min_ = 0.0;   ///< lowest NESM since the last tripod switch [m]
-  bool nesm_step_started_ = false;  ///< a step (tripod switch to tripod switch) is under way
-  bool nesm_step_known_ = false;    ///< a step has completed: nesm_step_min is valid
+  double nesm_running_min_ = 0.0;      ///< lowest NESM since the last tripod switch [m]
+  bool nesm_step_started_ = false;     ///< a step (tripod switch to tripod switch) is under way
+  bool nesm_step_known_ = false;       ///< a step has completed: nesm_step_min is valid
+  StageTimes* stage_times_ = nullptr;  ///< set_stage_timer
 };
 
 }  // namespace weaver::stack
