@@ -94,75 +94,86 @@ RobotStatus FaultInjector::Read(Measurements* m) {
   UpdateSchedule(m->t);
   torque_off_.fill(false);
   for (const Injection& inj : injections_) {
-    if (!inj.active) continue;
-    const FaultSpec& f = inj.spec;
-    const auto servo = static_cast<std::size_t>(std::clamp(f.target, 0, kNumJoints - 1));
-    switch (f.kind) {
-      case FaultKind::kImuDropout:
-        if (delivered_valid_) m->imu = delivered_.imu;
-        break;
-      case FaultKind::kImuStaleStamp:
-        if (delivered_valid_) m->imu.stamp = delivered_.imu.stamp;
-        break;
-      case FaultKind::kImuBias:
-        m->imu.omega_I.x() += f.magnitude;
-        m->imu.omega_I.y() += f.magnitude;
-        break;
-      case FaultKind::kBusTimeout:
-        for (LegId leg : kAllLegs) {
-          if (BusOf(leg) != f.target) continue;
-          for (int j = 0; j < kJointsPerLeg; ++j) {
-            const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
-            HoldServo(i, m);
-            m->joints.flags[i] |= kServoNoReply;
-          }
-        }
-        if (delivered_valid_) {
-          const auto b = static_cast<std::size_t>(f.target);
-          m->joints.stamp[b] = delivered_.joints.stamp[b];
-          m->joints.count[b] = delivered_.joints.count[b];
-        }
-        break;
-      case FaultKind::kBusCorrupt:
-        HoldServo(servo, m);
-        m->joints.flags[servo] |= kServoNoReply;
-        break;
-      case FaultKind::kServoOverload:
-        m->joints.flags[servo] |= kServoOverload | kServoTorqueOff;
-        torque_off_[servo] = true;
-        break;
-      case FaultKind::kServoOverheat:
-        m->joints.flags[servo] |= kServoOverheat | kServoTorqueOff;
-        torque_off_[servo] = true;
-        break;
-      case FaultKind::kDeadLeg: {
-        const auto leg = static_cast<LegId>(std::clamp(f.target, 1, kNumLegs) - 1);
-        for (int j = 0; j < kJointsPerLeg; ++j) {
-          const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
-          HoldServo(i, m);
-          m->joints.flags[i] |= kServoNoReply | kServoTorqueOff;
-          torque_off_[i] = true;
-        }
-        break;
-      }
-      case FaultKind::kNanReading:
-        m->joints.q[servo] = std::numeric_limits<double>::quiet_NaN();
-        break;
-      case FaultKind::kOutOfRange:
-        m->joints.q[servo] = f.magnitude;
-        break;
-      case FaultKind::kPowerLoss:
-        if (delivered_valid_) m->power = delivered_.power;
-        break;
-      case FaultKind::kCameraBlackout:
-      case FaultKind::kCameraFrozen:
-      case FaultKind::kCameraNoise:
-        break;  // in ReadStereo
-    }
+    if (inj.active) Apply(inj.spec, m);
   }
   delivered_ = *m;
   delivered_valid_ = true;
   return status;
+}
+
+// One active fault on this tick's measurements (the camera faults act in ReadStereo instead).
+void FaultInjector::Apply(const FaultSpec& f, Measurements* m) {
+  const auto servo = static_cast<std::size_t>(std::clamp(f.target, 0, kNumJoints - 1));
+  switch (f.kind) {
+    case FaultKind::kImuDropout:
+      if (delivered_valid_) m->imu = delivered_.imu;
+      break;
+    case FaultKind::kImuStaleStamp:
+      if (delivered_valid_) m->imu.stamp = delivered_.imu.stamp;
+      break;
+    case FaultKind::kImuBias:
+      m->imu.omega_I.x() += f.magnitude;
+      m->imu.omega_I.y() += f.magnitude;
+      break;
+    case FaultKind::kBusTimeout:
+      SilenceBus(f.target, m);
+      break;
+    case FaultKind::kBusCorrupt:
+      HoldServo(servo, m);
+      m->joints.flags[servo] |= kServoNoReply;
+      break;
+    case FaultKind::kServoOverload:
+      m->joints.flags[servo] |= kServoOverload | kServoTorqueOff;
+      torque_off_[servo] = true;
+      break;
+    case FaultKind::kServoOverheat:
+      m->joints.flags[servo] |= kServoOverheat | kServoTorqueOff;
+      torque_off_[servo] = true;
+      break;
+    case FaultKind::kDeadLeg:
+      KillLeg(static_cast<LegId>(std::clamp(f.target, 1, kNumLegs) - 1), m);
+      break;
+    case FaultKind::kNanReading:
+      m->joints.q[servo] = std::numeric_limits<double>::quiet_NaN();
+      break;
+    case FaultKind::kOutOfRange:
+      m->joints.q[servo] = f.magnitude;
+      break;
+    case FaultKind::kPowerLoss:
+      if (delivered_valid_) m->power = delivered_.power;
+      break;
+    case FaultKind::kCameraBlackout:
+    case FaultKind::kCameraFrozen:
+    case FaultKind::kCameraNoise:
+      break;  // in ReadStereo
+  }
+}
+
+// A bus that times out: none of its servos replies, and its stamp and reply count stand still.
+void FaultInjector::SilenceBus(int bus, Measurements* m) const {
+  for (LegId leg : kAllLegs) {
+    if (BusOf(leg) != bus) continue;
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
+      HoldServo(i, m);
+      m->joints.flags[i] |= kServoNoReply;
+    }
+  }
+  if (delivered_valid_) {
+    const auto b = static_cast<std::size_t>(bus);
+    m->joints.stamp[b] = delivered_.joints.stamp[b];
+    m->joints.count[b] = delivered_.joints.count[b];
+  }
+}
+
+// A dead leg: its three servos neither reply nor hold torque.
+void FaultInjector::KillLeg(LegId leg, Measurements* m) {
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    const auto i = static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)));
+    HoldServo(i, m);
+    m->joints.flags[i] |= kServoNoReply | kServoTorqueOff;
+    torque_off_[i] = true;
+  }
 }
 
 bool FaultInjector::FitsBuffers(const StereoFrame& f) const {

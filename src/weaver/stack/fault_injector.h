@@ -53,6 +53,10 @@ class FaultInjector final : public RobotInterface {
  private:
   bool Active(FaultKind kind) const;
   void UpdateSchedule(double t);
+  // Read's pieces: one active fault applied to the measurements; allocation-free, no throw.
+  void Apply(const FaultSpec& f, Measurements* m);
+  void SilenceBus(int bus, Measurements* m) const;
+  void KillLeg(LegId leg, Measurements* m);
   void HoldServo(std::size_t i, Measurements* m) const;
   bool FitsBuffers(const StereoFrame& f) const;
   void CopyFrame(const StereoFrame& from, std::vector<std::uint8_t>* left,
