@@ -128,6 +128,130 @@ json InjectedFaultsToJson(const std::vector<InjectedFaultSummary>& faults) {
   return injected;
 }
 
+json SegmentMetricsToJson(const SegmentMetrics& m) {
+  return {{"name", m.name},
+          {"visited", m.visited},
+          {"crossed", m.crossed},
+          {"time_s", Num(m.time_s)},
+          {"distance_m", Num(m.distance_m)},
+          {"cot_mean", Num(m.cot_mean)},
+          {"var_roll", Num(m.var_roll)},
+          {"var_pitch", Num(m.var_pitch)},
+          {"nesm_mean", Num(m.nesm_mean)},
+          {"nesm_min", Num(m.nesm_min)},
+          {"r_e_mean", Num(m.r_e_mean)},
+          {"h_e_mean", Num(m.h_e_mean)},
+          {"r_p_mean", Num(m.r_p_mean)},
+          {"h_p_mean", Num(m.h_p_mean)},
+          {"c_virt_mean", Num(m.c_virt_mean)},
+          {"f_stride_mean", Num(m.f_stride_mean)},
+          {"h_stride_mean", Num(m.h_stride_mean)}};
+}
+
+SegmentMetrics SegmentMetricsFromJson(const json& m) {
+  SegmentMetrics seg;
+  seg.name = m.at("name").get<std::string>();
+  seg.visited = m.value("visited", false);
+  seg.crossed = m.value("crossed", false);
+  seg.time_s = NumOr(m, "time_s");
+  seg.distance_m = NumOr(m, "distance_m");
+  seg.cot_mean = NumOr(m, "cot_mean");
+  seg.var_roll = NumOr(m, "var_roll");
+  seg.var_pitch = NumOr(m, "var_pitch");
+  seg.nesm_mean = NumOr(m, "nesm_mean");
+  seg.nesm_min = NumOr(m, "nesm_min");
+  seg.r_e_mean = NumOr(m, "r_e_mean");
+  seg.h_e_mean = NumOr(m, "h_e_mean");
+  seg.r_p_mean = NumOr(m, "r_p_mean");
+  seg.h_p_mean = NumOr(m, "h_p_mean");
+  seg.c_virt_mean = NumOr(m, "c_virt_mean");
+  seg.f_stride_mean = NumOr(m, "f_stride_mean");
+  seg.h_stride_mean = NumOr(m, "h_stride_mean");
+  return seg;
+}
+
+json AlignmentToJson(const AlignmentSummary& a) {
+  return {{"foot_orientation", a.foot_orientation},
+          {"stance_ticks", a.stance_ticks},
+          {"fallback_ticks", a.fallback_ticks},
+          {"fallback_pct", Num(a.fallback_pct())}};
+}
+
+AlignmentSummary AlignmentFromJson(const json& a) {
+  AlignmentSummary s;
+  s.foot_orientation = a.value("foot_orientation", "");
+  s.stance_ticks = a.value("stance_ticks", std::uint64_t{0});
+  s.fallback_ticks = a.value("fallback_ticks", std::uint64_t{0});
+  return s;
+}
+
+json FaultEventsToJson(const std::vector<FaultEventSummary>& events) {
+  json out = json::array();
+  for (const auto& e : events) {
+    out.push_back({{"detection", e.detection},
+                   {"response", e.response},
+                   {"t_s", Num(e.t_s)},
+                   {"where", e.where}});
+  }
+  return out;
+}
+
+InjectedFaultSummary InjectedFaultFromJson(const json& f) {
+  InjectedFaultSummary x;
+  x.kind = f.value("kind", "");
+  x.segment = f.value("segment", "");
+  x.target = f.value("target", 0);
+  x.magnitude = NumOr(f, "magnitude");
+  x.duration_s = NumOr(f, "duration_s");
+  x.started_s = NumOr(f, "started_s");
+  x.ended_s = NumOr(f, "ended_s");
+  x.detected = f.value("detected", false);
+  x.detected_as = f.value("detected_as", "");
+  x.reaction_s = NumOr(f, "reaction_s");
+  x.response = f.value("response", "");
+  x.response_s = NumOr(f, "response_s", -1.0);
+  x.mandates_stop = f.value("mandates_stop", false);
+  return x;
+}
+
+// The run's identity and outcome: scenario, mode, seeds, outcome and its message.
+void ReadIdentity(const json& j, RunSummary* s) {
+  s->scenario = j.at("scenario").get<std::string>();
+  s->mode = j.at("mode").get<std::string>();
+  s->seed = j.at("seed").get<int>();
+  if (j.contains("terrain")) {
+    s->terrain_seed = j["terrain"].value("seed", 0u);
+    s->terrain_from_run_seed = j["terrain"].value("drawn_by", "") == "run seed";
+  }
+  const std::string outcome = j.value("outcome", "failed");
+  for (RunOutcome o : {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout,
+                       RunOutcome::kFailed, RunOutcome::kStopped, RunOutcome::kInterrupted}) {
+    if (outcome == OutcomeName(o)) s->outcome = o;
+  }
+  s->message = j.value("message", "");
+}
+
+// Fault counts, the supervisor's events, the injected faults and the safe stop.
+void ReadFaults(const json& j, RunSummary* s) {
+  if (j.contains("faults")) {
+    for (const auto& [name, count] : j["faults"].items()) s->faults.emplace_back(name, count);
+  }
+  if (j.contains("fault_events")) {
+    for (const auto& e : j["fault_events"]) {
+      s->fault_events.push_back({e.value("detection", ""), e.value("response", ""), NumOr(e, "t_s"),
+                                 e.value("where", -1)});
+    }
+  }
+  if (j.contains("injected_faults")) {
+    for (const auto& f : j["injected_faults"])
+      s->injected_faults.push_back(InjectedFaultFromJson(f));
+  }
+  if (j.contains("safe_stop") && j["safe_stop"].is_object()) {
+    s->safe_stop_reason = j["safe_stop"].value("reason", "");
+    s->safe_stop_s = NumOr(j["safe_stop"], "t_s");
+  }
+}
+
 }  // namespace
 
 std::string InjectedFaultsJson(const std::vector<InjectedFaultSummary>& faults) {
@@ -151,46 +275,18 @@ std::string ToJson(const RunSummary& s) {
   j["velocity_mean"] = Num(s.velocity_mean);
   j["odometry"] = {{"source", s.odometry_source}, {"drift_pct", Num(s.odometry_drift_pct)}};
   json segs = json::array();
-  for (const auto& m : s.segments) {
-    segs.push_back({{"name", m.name},
-                    {"visited", m.visited},
-                    {"crossed", m.crossed},
-                    {"time_s", Num(m.time_s)},
-                    {"distance_m", Num(m.distance_m)},
-                    {"cot_mean", Num(m.cot_mean)},
-                    {"var_roll", Num(m.var_roll)},
-                    {"var_pitch", Num(m.var_pitch)},
-                    {"nesm_mean", Num(m.nesm_mean)},
-                    {"nesm_min", Num(m.nesm_min)},
-                    {"r_e_mean", Num(m.r_e_mean)},
-                    {"h_e_mean", Num(m.h_e_mean)},
-                    {"r_p_mean", Num(m.r_p_mean)},
-                    {"h_p_mean", Num(m.h_p_mean)},
-                    {"c_virt_mean", Num(m.c_virt_mean)},
-                    {"f_stride_mean", Num(m.f_stride_mean)},
-                    {"h_stride_mean", Num(m.h_stride_mean)}});
-  }
+  for (const auto& m : s.segments) segs.push_back(SegmentMetricsToJson(m));
   j["segments"] = segs;
   if (!s.physics.empty()) {
     json phys = json::array();
     for (const auto& p : s.physics) phys.push_back(PhysicsToJson(p));
     j["physics"] = {{"segments", phys}, {"total", PhysicsToJson(s.physics_total)}};
   }
-  j["alignment"] = {{"foot_orientation", s.alignment.foot_orientation},
-                    {"stance_ticks", s.alignment.stance_ticks},
-                    {"fallback_ticks", s.alignment.fallback_ticks},
-                    {"fallback_pct", Num(s.alignment.fallback_pct())}};
+  j["alignment"] = AlignmentToJson(s.alignment);
   json faults = json::object();
   for (const auto& [name, count] : s.faults) faults[name] = count;
   j["faults"] = faults;
-  json events = json::array();
-  for (const auto& e : s.fault_events) {
-    events.push_back({{"detection", e.detection},
-                      {"response", e.response},
-                      {"t_s", Num(e.t_s)},
-                      {"where", e.where}});
-  }
-  j["fault_events"] = events;
+  j["fault_events"] = FaultEventsToJson(s.fault_events);
   j["injected_faults"] = InjectedFaultsToJson(s.injected_faults);
   j["safe_stop"] = s.safe_stop_reason.empty()
                        ? json(nullptr)
@@ -203,25 +299,8 @@ std::string ToJson(const RunSummary& s) {
 RunSummary RunSummaryFromJson(const std::string& text) {
   const json j = json::parse(text);  // throws json::parse_error (a std::exception)
   RunSummary s;
-  s.scenario = j.at("scenario").get<std::string>();
-  s.mode = j.at("mode").get<std::string>();
-  s.seed = j.at("seed").get<int>();
-  if (j.contains("terrain")) {
-    s.terrain_seed = j["terrain"].value("seed", 0u);
-    s.terrain_from_run_seed = j["terrain"].value("drawn_by", "") == "run seed";
-  }
-  const std::string outcome = j.value("outcome", "failed");
-  for (RunOutcome o : {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout,
-                       RunOutcome::kFailed, RunOutcome::kStopped, RunOutcome::kInterrupted}) {
-    if (outcome == OutcomeName(o)) s.outcome = o;
-  }
-  s.message = j.value("message", "");
-  if (j.contains("alignment")) {
-    const json& a = j["alignment"];
-    s.alignment.foot_orientation = a.value("foot_orientation", "");
-    s.alignment.stance_ticks = a.value("stance_ticks", std::uint64_t{0});
-    s.alignment.fallback_ticks = a.value("fallback_ticks", std::uint64_t{0});
-  }
+  ReadIdentity(j, &s);
+  if (j.contains("alignment")) s.alignment = AlignmentFromJson(j["alignment"]);
   s.time_s = NumOr(j, "time_s");
   s.distance_m = NumOr(j, "distance_m");
   s.cot_mean = NumOr(j, "cot_mean");
@@ -230,63 +309,12 @@ RunSummary RunSummaryFromJson(const std::string& text) {
     s.odometry_source = j["odometry"].value("source", "");
     s.odometry_drift_pct = NumOr(j["odometry"], "drift_pct");
   }
-  for (const auto& m : j.at("segments")) {
-    SegmentMetrics seg;
-    seg.name = m.at("name").get<std::string>();
-    seg.visited = m.value("visited", false);
-    seg.crossed = m.value("crossed", false);
-    seg.time_s = NumOr(m, "time_s");
-    seg.distance_m = NumOr(m, "distance_m");
-    seg.cot_mean = NumOr(m, "cot_mean");
-    seg.var_roll = NumOr(m, "var_roll");
-    seg.var_pitch = NumOr(m, "var_pitch");
-    seg.nesm_mean = NumOr(m, "nesm_mean");
-    seg.nesm_min = NumOr(m, "nesm_min");
-    seg.r_e_mean = NumOr(m, "r_e_mean");
-    seg.h_e_mean = NumOr(m, "h_e_mean");
-    seg.r_p_mean = NumOr(m, "r_p_mean");
-    seg.h_p_mean = NumOr(m, "h_p_mean");
-    seg.c_virt_mean = NumOr(m, "c_virt_mean");
-    seg.f_stride_mean = NumOr(m, "f_stride_mean");
-    seg.h_stride_mean = NumOr(m, "h_stride_mean");
-    s.segments.push_back(seg);
-  }
+  for (const auto& m : j.at("segments")) s.segments.push_back(SegmentMetricsFromJson(m));
   if (j.contains("physics")) {
     for (const auto& p : j["physics"].at("segments")) s.physics.push_back(PhysicsFromJson(p));
     s.physics_total = PhysicsFromJson(j["physics"].at("total"));
   }
-  if (j.contains("faults")) {
-    for (const auto& [name, count] : j["faults"].items()) s.faults.emplace_back(name, count);
-  }
-  if (j.contains("fault_events")) {
-    for (const auto& e : j["fault_events"]) {
-      s.fault_events.push_back({e.value("detection", ""), e.value("response", ""), NumOr(e, "t_s"),
-                                e.value("where", -1)});
-    }
-  }
-  if (j.contains("injected_faults")) {
-    for (const auto& f : j["injected_faults"]) {
-      InjectedFaultSummary x;
-      x.kind = f.value("kind", "");
-      x.segment = f.value("segment", "");
-      x.target = f.value("target", 0);
-      x.magnitude = NumOr(f, "magnitude");
-      x.duration_s = NumOr(f, "duration_s");
-      x.started_s = NumOr(f, "started_s");
-      x.ended_s = NumOr(f, "ended_s");
-      x.detected = f.value("detected", false);
-      x.detected_as = f.value("detected_as", "");
-      x.reaction_s = NumOr(f, "reaction_s");
-      x.response = f.value("response", "");
-      x.response_s = NumOr(f, "response_s", -1.0);
-      x.mandates_stop = f.value("mandates_stop", false);
-      s.injected_faults.push_back(x);
-    }
-  }
-  if (j.contains("safe_stop") && j["safe_stop"].is_object()) {
-    s.safe_stop_reason = j["safe_stop"].value("reason", "");
-    s.safe_stop_s = NumOr(j["safe_stop"], "t_s");
-  }
+  ReadFaults(j, &s);
   if (j.contains("approximations")) {
     s.approximations = j["approximations"].get<std::vector<std::string>>();
   }
