@@ -423,23 +423,27 @@ std::string Panel(const std::string& title, const std::string& x_label,
 
 double NumOf(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; }
 
-/// Per set, the slope experiment's table (experiment.json sets.SET.slopes), one column per set.
-std::string SlopeTable(const nlohmann::json& j, const std::vector<std::string>& modes) {
-  const auto& common = j["slopes"]["common_ramps"];
+/// The slope table's heading and the paragraph saying what its figures are; `common`: the
+/// ramps every run of every set crossed (experiment.json slopes.common_ramps).
+std::string SlopeTableIntro(const nlohmann::json& common) {
   std::string names;
   for (const auto& n : common) names += (names.empty() ? "" : ", ") + n.get<std::string>();
-  std::string html =
-      "<h2 id='slope-table'>Slopes: one row per figure, one column per set</h2><p>Highest slope "
-      "crossed: the "
-      "steepest up, down or cross ramp a run crossed, per run, then the mean (lowest&ndash;"
-      "highest) over the set's runs. The other figures are per run over the ramps that every run "
-      "of every set crossed (" +
-      (names.empty() ? std::string("none") : HtmlEscape(names)) +
-      "), then mean &plusmn; std over runs: CoT (23) of those ramps together, delivered joint "
-      "torque per joint type (the six servos of a type: mean |&tau;| and the largest |&tau;| on "
-      "any tick), the servos' copper loss, NESM of the commanded stance feet (mean, and the "
-      "lowest of a run, sampled at the log rate) and the stance feet's slip.</p><table><tr><th>"
-      "figure</th>";
+  return "<h2 id='slope-table'>Slopes: one row per figure, one column per set</h2><p>Highest "
+         "slope crossed: the "
+         "steepest up, down or cross ramp a run crossed, per run, then the mean (lowest&ndash;"
+         "highest) over the set's runs. The other figures are per run over the ramps that every "
+         "run of every set crossed (" +
+         (names.empty() ? std::string("none") : HtmlEscape(names)) +
+         "), then mean &plusmn; std over runs: CoT (23) of those ramps together, delivered joint "
+         "torque per joint type (the six servos of a type: mean |&tau;| and the largest |&tau;| "
+         "on any tick), the servos' copper loss, NESM of the commanded stance feet (mean, and "
+         "the lowest of a run, sampled at the log rate) and the stance feet's slip.</p><table>"
+         "<tr><th>figure</th>";
+}
+
+/// Per set, the slope experiment's table (experiment.json sets.SET.slopes), one column per set.
+std::string SlopeTable(const nlohmann::json& j, const std::vector<std::string>& modes) {
+  std::string html = SlopeTableIntro(j["slopes"]["common_ramps"]);
   for (const auto& m : modes) html += "<th>" + HtmlEscape(m) + "</th>";
   html += "</tr>";
   auto row = [&](const std::string& label, auto cell) {
