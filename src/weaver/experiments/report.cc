@@ -728,18 +728,30 @@ BinnedSeries BinColumn(const std::vector<const Timeseries*>& runs, const std::st
   });
 }
 
-std::string BuildReportHtml(const ReportInput& in) {
-  const auto j = nlohmann::json::parse(in.experiment_json);
-  const std::vector<std::string> modes = j["modes"].get<std::vector<std::string>>();
-  const std::string baseline = j["baseline"].get<std::string>();
-  const double x_end = in.segments.empty() ? 1.0 : in.segments.back().x_end;
+namespace {
 
-  std::map<std::string, std::vector<const Timeseries*>> by_mode;
+/// The finished runs' series of each mode (every mode present, empty when none finished).
+using RunsByMode = std::map<std::string, std::vector<const Timeseries*>>;
+
+/// A JSON number, NaN for null.
+double NumOrNaN(const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); }
+
+RunsByMode FinishedRunsByMode(const ReportInput& in, const std::vector<std::string>& modes) {
+  RunsByMode by_mode;
   for (const auto& mode : modes) by_mode[mode] = {};
   for (const auto& r : in.runs) {
     if (r.finished && by_mode.count(r.mode)) by_mode[r.mode].push_back(&r.series);
   }
+  return by_mode;
+}
 
+std::string RawResultsLink(const ReportInput& in) {
+  return "<p>Raw results: <a href='" + HtmlEscape(in.raw_json_href) + "'>" +
+         HtmlEscape(in.raw_json_href) + "</a></p>";
+}
+
+/// The page's head, title, notes and the link to the raw results.
+std::string ReportHead(const ReportInput& in) {
   std::string html =
       "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + HtmlEscape(in.title) +
       "</title><style>body{font-family:sans-serif;margin:24px;max-width:920px}"
@@ -748,53 +760,91 @@ std::string BuildReportHtml(const ReportInput& in) {
       ".note{color:#8a5a00}</style></head><body>";
   html += "<h1>" + HtmlEscape(in.title) + "</h1>";
   for (const auto& note : in.notes) html += "<p class='note'>" + HtmlEscape(note) + "</p>";
-  html += "<p>Raw results: <a href='" + HtmlEscape(in.raw_json_href) + "'>" +
-          HtmlEscape(in.raw_json_href) + "</a></p>";
+  return html + RawResultsLink(in);
+}
 
-  // The robot on each segment, and every run's 3D replay.
-  if (!in.pictures.empty() || !in.pictures_note.empty()) {
-    html += "<h2>The robot on each segment</h2>";
-    if (!in.pictures_note.empty())
-      html += "<p class='note'>" + HtmlEscape(in.pictures_note) + "</p>";
-    html += "<div style='display:flex;flex-wrap:wrap;gap:8px'>";
-    for (const auto& pic : in.pictures) {
-      html += "<figure style='margin:0;width:300px'><img style='width:300px' alt='segment " +
-              HtmlEscape(pic.segment) + "' src='data:image/png;base64," +
-              EncodeBase64(pic.png.data(), pic.png.size()) +
-              "'><figcaption style='font-size:12px'>" + HtmlEscape(pic.caption) +
-              "</figcaption></figure>";
-    }
-    html += "</div>";
+/// The robot on each segment (embedded PNGs); nothing without pictures or a note.
+std::string SegmentPictures(const ReportInput& in) {
+  if (in.pictures.empty() && in.pictures_note.empty()) return "";
+  std::string html = "<h2>The robot on each segment</h2>";
+  if (!in.pictures_note.empty()) html += "<p class='note'>" + HtmlEscape(in.pictures_note) + "</p>";
+  html += "<div style='display:flex;flex-wrap:wrap;gap:8px'>";
+  for (const auto& pic : in.pictures) {
+    html += "<figure style='margin:0;width:300px'><img style='width:300px' alt='segment " +
+            HtmlEscape(pic.segment) + "' src='data:image/png;base64," +
+            EncodeBase64(pic.png.data(), pic.png.size()) + "'><figcaption style='font-size:12px'>" +
+            HtmlEscape(pic.caption) + "</figcaption></figure>";
   }
-  if (!in.run_links.empty()) {
-    html += "<h2>Watch the runs (3D replay in the browser)</h2><p>";
-    for (const auto& link : in.run_links) {
-      html += "<a href='" + HtmlEscape(link.href) + "'>" + HtmlEscape(link.label) + "</a> (" +
-              HtmlEscape(link.outcome) + ") &nbsp; ";
-    }
-    html += "</p>";
-  }
+  return html + "</div>";
+}
 
-  // Overall CoT per set.
-  html +=
+/// Links to every run's 3D replay; nothing without links.
+std::string RunLinks(const ReportInput& in) {
+  if (in.run_links.empty()) return "";
+  std::string html = "<h2>Watch the runs (3D replay in the browser)</h2><p>";
+  for (const auto& link : in.run_links) {
+    html += "<a href='" + HtmlEscape(link.href) + "'>" + HtmlEscape(link.label) + "</a> (" +
+            HtmlEscape(link.outcome) + ") &nbsp; ";
+  }
+  return html + "</p>";
+}
+
+/// Overall CoT per set, and its reduction against the baseline.
+std::string SetsTable(const nlohmann::json& j, const std::vector<std::string>& modes,
+                      const std::string& baseline) {
+  std::string html =
       "<h2>Sets</h2><table><tr><th>mode</th><th>finished / runs</th><th>fell</th>"
       "<th>CoT mean</th><th>CoT std</th><th>velocity [m/s]</th><th>CoT reduction vs " +
       HtmlEscape(baseline) + " [%]</th></tr>";
   for (const auto& mode : modes) {
     const auto& s = j["sets"][mode];
-    auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
     const double red =
-        j["reductions"].contains(mode) ? num(j["reductions"][mode]["cot_pct"]) : kNaN;
+        j["reductions"].contains(mode) ? NumOrNaN(j["reductions"][mode]["cot_pct"]) : kNaN;
     html += "<tr><td>" + HtmlEscape(mode) + "</td><td>" + std::to_string(s["finished"].get<int>()) +
             " / " + std::to_string(s["attempted"].get<int>()) + "</td><td>" +
-            std::to_string(s["fell"].get<int>()) + "</td><td>" + Fmt(num(s["cot_mean"])) +
-            "</td><td>" + Fmt(num(s["cot_std"])) + "</td><td>" + Fmt(num(s["velocity_mean"]), 3) +
-            "</td><td>" + Fmt(red) + "</td></tr>";
+            std::to_string(s["fell"].get<int>()) + "</td><td>" + Fmt(NumOrNaN(s["cot_mean"])) +
+            "</td><td>" + Fmt(NumOrNaN(s["cot_std"])) + "</td><td>" +
+            Fmt(NumOrNaN(s["velocity_mean"]), 3) + "</td><td>" + Fmt(red) + "</td></tr>";
   }
-  html += "</table>";
+  return html + "</table>";
+}
 
-  // Every run that crossed a segment, finished or not (the slopes course's comparison).
-  html +=
+/// One segment's row of the crossed-segments table: per set its figures, and for the sets other
+/// than the baseline their change against it.
+std::string CrossedRow(const nlohmann::json& j, const std::vector<std::string>& modes,
+                       const std::string& baseline, const SegmentSpan& seg) {
+  std::string html = "<tr><td>" + HtmlEscape(seg.name) + "</td>";
+  const auto& base = j["sets"][baseline]["crossed"];
+  for (const auto& mode : modes) {
+    const auto& c = j["sets"][mode]["crossed"];
+    if (!c.contains(seg.name)) {
+      html += "<td colspan='4'></td>";
+      continue;
+    }
+    const auto& x = c[seg.name];
+    html += "<td>" + std::to_string(x["runs"].get<int>()) + "</td><td>" +
+            Fmt(NumOrNaN(x["cot_mean"])) + " &plusmn; " + Fmt(NumOrNaN(x["cot_std"])) +
+            "</td><td>" + Fmt(NumOrNaN(x["joint_torque_rms"]), 3) + " &plusmn; " +
+            Fmt(NumOrNaN(x["joint_torque_rms_std"]), 3) + "</td><td>" +
+            Fmt(NumOrNaN(x["copper_w"]), 1) + "</td>";
+    if (mode != baseline) {
+      const bool have = base.contains(seg.name);
+      const auto change = [&](const char* key) {
+        return have ? 100.0 * (NumOrNaN(x[key]) - NumOrNaN(base[seg.name][key])) /
+                          NumOrNaN(base[seg.name][key])
+                    : kNaN;
+      };
+      html += "<td>" + Fmt(change("cot_mean")) + "</td><td>" + Fmt(change("joint_torque_rms")) +
+              "</td>";
+    }
+  }
+  return html + "</tr>";
+}
+
+/// Every run that crossed a segment, finished or not (the slopes course's comparison).
+std::string CrossedTable(const nlohmann::json& j, const std::vector<std::string>& modes,
+                         const std::string& baseline, const std::vector<SegmentSpan>& segments) {
+  std::string html =
       "<h2>Segments crossed</h2><p>Over every run that crossed the segment, finished or not "
       "(a run stuck later still measured it): runs, CoT, RMS of the 30 joint torques and the "
       "servos' copper loss, mean &plusmn; std; the change against " +
@@ -803,7 +853,7 @@ std::string BuildReportHtml(const ReportInput& in) {
     const auto& fb = j["sets"][mode]["alignment_fallback_pct"];
     if (fb.is_null() || fb["mean"].is_null()) continue;
     html += HtmlEscape(mode) + " " + Fmt(fb["mean"].get<double>(), 2) + " &plusmn; " +
-            Fmt(fb["std"].is_null() ? kNaN : fb["std"].get<double>(), 2) + " %; ";
+            Fmt(NumOrNaN(fb["std"]), 2) + " %; ";
   }
   html += "</p><table><tr><th>segment</th>";
   for (const auto& mode : modes) {
@@ -813,69 +863,39 @@ std::string BuildReportHtml(const ReportInput& in) {
     if (mode != baseline) html += "<th>&Delta;CoT [%]</th><th>&Delta;torque [%]</th>";
   }
   html += "</tr>";
-  for (const auto& seg : in.segments) {
-    html += "<tr><td>" + HtmlEscape(seg.name) + "</td>";
-    auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
-    const auto& base = j["sets"][baseline]["crossed"];
-    for (const auto& mode : modes) {
-      const auto& c = j["sets"][mode]["crossed"];
-      if (!c.contains(seg.name)) {
-        html += "<td colspan='4'></td>";
-        continue;
-      }
-      const auto& x = c[seg.name];
-      html += "<td>" + std::to_string(x["runs"].get<int>()) + "</td><td>" +
-              Fmt(num(x["cot_mean"])) + " &plusmn; " + Fmt(num(x["cot_std"])) + "</td><td>" +
-              Fmt(num(x["joint_torque_rms"]), 3) + " &plusmn; " +
-              Fmt(num(x["joint_torque_rms_std"]), 3) + "</td><td>" + Fmt(num(x["copper_w"]), 1) +
-              "</td>";
-      if (mode != baseline) {
-        const bool have = base.contains(seg.name);
-        const auto change = [&](const char* key) {
-          return have ? 100.0 * (num(x[key]) - num(base[seg.name][key])) / num(base[seg.name][key])
-                      : kNaN;
-        };
-        html += "<td>" + Fmt(change("cot_mean")) + "</td><td>" + Fmt(change("joint_torque_rms")) +
-                "</td>";
-      }
-    }
-    html += "</tr>";
-  }
-  html += "</table>";
+  for (const auto& seg : segments) html += CrossedRow(j, modes, baseline, seg);
+  return html + "</table>";
+}
 
-  // Table 3/4 style per adaptive set.
+/// Table 3/4 style per adaptive set: CoT reduction and S_roll, S_pitch per segment.
+std::string CriteriaTables(const nlohmann::json& j, const std::vector<std::string>& modes,
+                           const std::string& baseline, const std::vector<SegmentSpan>& segments) {
+  std::string html;
   for (const auto& mode : modes) {
     if (!j["reductions"].contains(mode)) continue;
     html += "<h2>Performance criteria: " + HtmlEscape(mode) + " vs " + HtmlEscape(baseline) +
             " (Tables 3/4 style)</h2><table><tr><th>segment</th><th>CoT reduction [%]</th>"
             "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
-    for (const auto& seg : in.segments) {
+    for (const auto& seg : segments) {
       const auto& r = j["reductions"][mode]["segments"];
       if (!r.contains(seg.name)) continue;
-      auto num = [](const nlohmann::json& v) { return v.is_null() ? kNaN : v.get<double>(); };
-      html += "<tr><td>" + HtmlEscape(seg.name) + "</td><td>" + Fmt(num(r[seg.name]["cot_pct"])) +
-              "</td><td>" + Fmt(num(r[seg.name]["s_roll"])) + "</td><td>" +
-              Fmt(num(r[seg.name]["s_pitch"])) + "</td></tr>";
+      html += "<tr><td>" + HtmlEscape(seg.name) + "</td><td>" +
+              Fmt(NumOrNaN(r[seg.name]["cot_pct"])) + "</td><td>" +
+              Fmt(NumOrNaN(r[seg.name]["s_roll"])) + "</td><td>" +
+              Fmt(NumOrNaN(r[seg.name]["s_pitch"])) + "</td></tr>";
     }
     html += "</table>";
   }
+  return html;
+}
 
-  html += PhysicsTables(j, modes, in.segments);
-
-  // The slope experiment (issue 12 item 5): its table, torque and CoT against slope angle, and
-  // the sec 3.2 analysis along the stroke.
-  if (j.contains("slopes")) {
-    html += SlopeTable(j, modes);
-    html += SlopeFigure(j, modes);
-  }
-  if (!in.strokes.empty()) {
-    html += EllipsoidFigure(in.strokes, in.stroke_request, modes, in.stroke_leg);
-  }
-
-  // Figure 12/14 style.
+/// Figure 12/14 style: CoT and the adaptation parameters (in % of their Table 2 range) along
+/// the course, binned over the finished runs.
+std::string CotAndParametersFigure(const ReportInput& in, const std::vector<std::string>& modes,
+                                   const RunsByMode& by_mode, double x_end) {
   std::vector<Series> cot_series, param_series;
   for (std::size_t m = 0; m < modes.size(); ++m) {
-    const auto& runs = by_mode[modes[m]];
+    const auto& runs = by_mode.at(modes[m]);
     const std::string color = kColors[m % kColors.size()];
     cot_series.push_back(
         {modes[m], color, BinCot(runs, x_end, in.bin_length, in.mass), m == 0, ""});
@@ -892,7 +912,7 @@ std::string BuildReportHtml(const ReportInput& in) {
          BinColumn(runs, "h_stride", x_end, in.bin_length, in.ranges.h_min, in.ranges.h_max, true),
          false, "2,2"});
   }
-  html += "<h2>CoT and adaptation parameters along the course (Figure 12/14 style)</h2>";
+  std::string html = "<h2>CoT and adaptation parameters along the course (Figure 12/14 style)</h2>";
   html += Legend(modes);
   html += LineChart("(a) CoT, mean of finished runs; band: one std of " + modes.front(), "CoT",
                     cot_series, in.segments, x_end);
@@ -901,8 +921,12 @@ std::string BuildReportHtml(const ReportInput& in) {
       "(solid c_virt, dashed f_stride, dotted h_stride)",
       "% of range", param_series, in.segments, x_end);
   if (!in.profile.x.empty()) html += ProfileChart(in.profile, in.segments, x_end);
+  return html;
+}
 
-  // Figure 14 style: the two roughness estimates, their combination (19) and its branch.
+/// Figure 14 style: the two roughness estimates, their combination (19) and its branch.
+std::string RoughnessFigure(const ReportInput& in, const std::vector<std::string>& modes,
+                            const RunsByMode& by_mode, double x_end) {
   std::vector<Series> rough_series;
   // Runs written before these columns existed are left out of this panel.
   auto all_have = [](const std::vector<const Timeseries*>& runs, const std::string& column) {
@@ -910,7 +934,7 @@ std::string BuildReportHtml(const ReportInput& in) {
                        [&](const Timeseries* ts) { return ts->Has(column); });
   };
   for (std::size_t m = 0; m < modes.size(); ++m) {
-    const auto& runs = by_mode[modes[m]];
+    const auto& runs = by_mode.at(modes[m]);
     const std::string color = kColors[m % kColors.size()];
     for (const auto& [column, dash] :
          {std::pair<std::string, std::string>{"r_e", "6,3"}, {"r_p", "2,2"}, {"r_ep", ""}}) {
@@ -924,24 +948,62 @@ std::string BuildReportHtml(const ReportInput& in) {
                               BinShare(runs, "source", 2.0, x_end, in.bin_length), false, "1,4"});
     }
   }
-  html += "<h2>Roughness r_e, r_p and the branch of (19) along the course (Figure 14 style)</h2>";
+  std::string html =
+      "<h2>Roughness r_e, r_p and the branch of (19) along the course (Figure 14 style)</h2>";
   html += LineChart(
       "dashed r_e (12), dotted r_p (18), solid r_ep (19); sparse dots: share of samples on the "
       "proprioceptive branch of (19)",
       "[-]", rough_series, in.segments, x_end);
   if (!in.profile.x.empty()) html += ProfileChart(in.profile, in.segments, x_end);
+  return html;
+}
 
-  // Figure 13 style.
-  html += "<h2>Roll and pitch limit cycles on the phase plane (Figure 13 style)</h2>";
+/// Figure 13 style: roll and pitch limit cycles per segment on the phase plane.
+std::string LimitCycleFigure(const ReportInput& in, const std::vector<std::string>& modes,
+                             const RunsByMode& by_mode) {
+  std::string html = "<h2>Roll and pitch limit cycles on the phase plane (Figure 13 style)</h2>";
   html += Legend(modes);
   html +=
       "<p>Mean (dot) and one-standard-deviation ellipse of (angle, angular rate) per segment"
       " over all finished runs.</p>";
   html += EllipseChart("roll", "roll", "roll_rate", modes, by_mode, in.segments);
   html += EllipseChart("pitch", "pitch", "pitch_rate", modes, by_mode, in.segments);
-  html += "<p>Raw results: <a href='" + HtmlEscape(in.raw_json_href) + "'>" +
-          HtmlEscape(in.raw_json_href) + "</a></p></body></html>\n";
   return html;
+}
+
+}  // namespace
+
+std::string BuildReportHtml(const ReportInput& in) {
+  const auto j = nlohmann::json::parse(in.experiment_json);
+  const std::vector<std::string> modes = j["modes"].get<std::vector<std::string>>();
+  const std::string baseline = j["baseline"].get<std::string>();
+  const double x_end = in.segments.empty() ? 1.0 : in.segments.back().x_end;
+  const RunsByMode by_mode = FinishedRunsByMode(in, modes);
+
+  // The robot on each segment and every run's 3D replay, then the tables of the sets.
+  std::string html = ReportHead(in);
+  html += SegmentPictures(in);
+  html += RunLinks(in);
+  html += SetsTable(j, modes, baseline);
+  html += CrossedTable(j, modes, baseline, in.segments);
+  html += CriteriaTables(j, modes, baseline, in.segments);
+  html += PhysicsTables(j, modes, in.segments);
+
+  // The slope experiment (issue 12 item 5): its table, torque and CoT against slope angle, and
+  // the sec 3.2 analysis along the stroke.
+  if (j.contains("slopes")) {
+    html += SlopeTable(j, modes);
+    html += SlopeFigure(j, modes);
+  }
+  if (!in.strokes.empty()) {
+    html += EllipsoidFigure(in.strokes, in.stroke_request, modes, in.stroke_leg);
+  }
+
+  // The figures along the course and on the phase plane.
+  html += CotAndParametersFigure(in, modes, by_mode, x_end);
+  html += RoughnessFigure(in, modes, by_mode, x_end);
+  html += LimitCycleFigure(in, modes, by_mode);
+  return html + RawResultsLink(in) + "</body></html>\n";
 }
 
 }  // namespace weaver::experiments
