@@ -250,6 +250,204 @@ void DumpFrame(const RunRequest& request, const stack::StereoFrame& frame) {
                           frame.width, frame.height);
 }
 
+// Cameras: the simulated robot renders a visual model with the grass (never in physics).
+bool NeedsCamera(adaptation::AdaptationMode mode) {
+  return mode == adaptation::AdaptationMode::kExteroceptive ||
+         mode == adaptation::AdaptationMode::kCombined;
+}
+
+// A mode that sees needs the cameras; any other mode walks without them, labelled.
+void CheckCamera(const sim::SimulatedRobot& robot, bool needs_camera, RunSummary* summary) {
+  if (robot.camera_error().empty()) return;
+  if (needs_camera) throw std::runtime_error("stereo cameras unavailable: " + robot.camera_error());
+  summary->approximations.push_back("no stereo camera: " + robot.camera_error());
+}
+
+// The scenario's faults, injected between the simulated robot and the controller: a fault
+// bound to a segment starts where that segment begins.
+struct ScheduledFaults {
+  std::vector<stack::FaultSpec> specs;
+  std::vector<std::string> segments;  ///< per spec, its scenario segment ("" for none)
+};
+
+ScheduledFaults ScheduleFaults(const sim::Scenario& scenario, const sim::Terrain& terrain) {
+  ScheduledFaults faults;
+  for (const sim::ScheduledFault& f : scenario.faults) {
+    stack::FaultSpec spec = f.spec;
+    for (const auto& seg : terrain.segments) {
+      if (!f.segment.empty() && seg.name == f.segment) spec.at_x = seg.x_begin;
+    }
+    faults.specs.push_back(spec);
+    faults.segments.push_back(f.segment);
+  }
+  return faults;
+}
+
+// Labels of injected faults and of a soak's laps (summary.json "approximations").
+void AddFaultAndLapLabels(bool injects_faults, int laps, RunSummary* summary) {
+  if (injects_faults) {
+    summary->approximations.push_back(
+        "faults: injected at the robot interface by the scenario's faults section (simulated "
+        "sensor and servo faults, not a bus protocol model)");
+  }
+  if (laps > 1) {
+    summary->approximations.push_back(
+        "laps: " + std::to_string(laps) +
+        " passes there and back; distance_m, velocity_mean and CoT count net progress along x, "
+        "so they do not measure the walk (a soak run: read memory and tick times instead)");
+  }
+}
+
+// Soak (issue 14 item 7): memory stays flat however long the walk. timeseries.csv is streamed
+// as it is logged; the in-memory signals and the viewer's recording keep a bounded number of
+// rows, their rates halving once kRecordingFullRateWindow_s is filled (docs/recording.md),
+// except under a live view, which reads them by row count.
+bool BoundedRecording(const RunRequest& request) { return !request.on_sample; }
+
+RecorderOptions RecorderOptionsFor(const RunRequest& request, const sim::Terrain& terrain,
+                                   double mass, double log_rate) {
+  RecorderOptions options;
+  for (const auto& seg : terrain.segments) {
+    options.segments.push_back({seg.name, seg.x_begin, seg.x_end});
+  }
+  options.mass = mass;
+  if (!request.out_dir.empty()) {
+    options.csv_path = std::filesystem::path(request.out_dir) / "timeseries.csv";
+  }
+  if (BoundedRecording(request)) {
+    options.max_rows = static_cast<std::size_t>(kRecordingFullRateWindow_s * log_rate);
+  }
+  return options;
+}
+
+// The run's fixed parts, as the loop's observers read them.
+struct RunParts {
+  const RunRequest& request;
+  const sim::Terrain& terrain;
+  const sim::SimulatedRobot& robot;
+  const stack::Controller& controller;
+  stack::FaultInjector& injector;
+};
+
+// What a run measures and logs while it walks, fed after every tick (OnTick).
+struct RunLog {
+  RunLog(const WeaverConfig& config, const RunRequest& request, const sim::Terrain& terrain,
+         const sim::SimulatedRobot& robot)
+      : recorder(
+            RecorderOptionsFor(request, terrain, robot.world().mass(), config.runner.log_rate)),
+        progress(request, terrain),
+        recording(robot.world(), terrain, config.camera, kRecordingFrameRate,
+                  BoundedRecording(request)
+                      ? static_cast<std::size_t>(kRecordingFullRateWindow_s * kRecordingFrameRate)
+                      : 0),
+        diagnostics(terrain),
+        power_terms(terrain.segments.size()),
+        health(request.health_log.empty()
+                   ? nullptr
+                   : std::make_unique<LoopHealthLog>(request.health_log, request.health_period_s,
+                                                     robot.control_period())),
+        duty_factor(gait::DutyFactorOf(config.stack.gait.type)),
+        dt(robot.control_period()),
+        log_period(1.0 / config.runner.log_rate),
+        x_start(robot.world().X_WB().translation().x()),
+        last_truth(robot.world().X_WB().translation()) {}
+
+  Recorder recorder;  ///< rows at the log rate (timeseries.csv) and the metrics (23)-(24)
+  Progress progress;
+  RunRecorder recording;  ///< the viewer's recording (issue 15, docs/recording.md)
+  /// Simulator diagnostics and power breakdown per segment (issue 9), in summary.json.
+  sim::Diagnostics diagnostics;
+  sim::PowerAccumulator power_terms;
+  std::unique_ptr<LoopHealthLog> health;  ///< soak: memory and tick times per window (--health-log)
+  double duty_factor;                     ///< of the configured gait
+  double dt;                              ///< control period [s]
+  double log_period;                      ///< [s] between logged rows
+  double next_log = 0.0;                  ///< robot time of the next logged row [s]
+  double x_start;                         ///< the body's x at the start [m]
+  double path_length = 0.0;               ///< ground-truth path walked, horizontal [m]
+  Vec3 last_truth;                        ///< the body's position at the last tick [m]
+};
+
+// The robot-time limit: --max-time, or the laps walked at the slowest acceptable speed plus a
+// margin; and, under --health-log, the buffer the loop times its ticks into.
+LoopOptions LoopOptionsFor(const RunRequest& request, const sim::Terrain& terrain,
+                           const RunnerConfig& runner, LoopHealthLog* health) {
+  LoopOptions options;
+  options.max_time_s =
+      request.max_time_s > 0.0
+          ? request.max_time_s
+          : request.laps * terrain.length() / runner.min_speed_for_timeout + runner.timeout_margin;
+  if (health) options.tick_window = health->tick_window();
+  return options;
+}
+
+// The simulator's diagnostics and power of the tick just stepped, per segment.
+void MeasurePhysics(const RunParts& run, const Vec3& p_WB, RunLog* log) {
+  const stack::ControllerTelemetry& tel = run.controller.telemetry();
+  sim::DiagnosticsInput in;
+  in.stance = tel.stance;
+  in.f_stride = tel.adaptation.f_stride;
+  in.duty_factor = log->duty_factor;
+  in.nominal_speed = std::hypot(tel.twist.v_x, tel.twist.v_y);
+  log->diagnostics.Update(run.robot.world(), in, log->dt);
+  log->power_terms.Add(run.terrain.SegmentAt(p_WB.x()), run.robot.world().power(), log->dt);
+}
+
+// One logged row: the ground-truth view of the tick, with the contact figures so far.
+void LogRow(const RunParts& run, const stack::Measurements& m, RunLog* log) {
+  log->next_log += log->log_period;
+  TickView view = ViewOf(run.robot, run.terrain, m, run.controller);
+  const sim::SegmentDiagnostics& so_far = log->diagnostics.total();
+  view.toe_strikes = so_far.toe_strikes;
+  view.stumbles = so_far.stumbles;
+  view.stance_slip_m = so_far.stance_slip_m;
+  for (const sim::ServoOutput& servo : run.robot.world().servo_outputs()) {
+    view.servos_at_limit += servo.limited ? 1 : 0;
+  }
+  log->recorder.Record(view, run.controller.data().walking);
+}
+
+// After every tick: measure, tell the injector where the body is, log at the log rate, sample
+// the recording; false when a signal asks the loop to stop.
+bool OnTick(const RunParts& run, const stack::Measurements& m, RunLog* log) {
+  const Vec3 p = run.robot.world().X_WB().translation();
+  MeasurePhysics(run, p, log);
+  run.injector.SetCoursePosition(p.x());
+  log->path_length += (p - log->last_truth).head<2>().norm();
+  log->last_truth = p;
+  if (m.t >= log->next_log || run.controller.finished()) LogRow(run, m, log);
+  log->recording.Sample(run.robot.world(), run.controller.data().pose.p_WB,
+                        run.controller.last_frame());
+  if (run.request.on_sample) {
+    run.request.on_sample(log->recording.recording(), log->recorder.series(), false);
+  }
+  log->progress.Show(m.t, p.x());
+  if (log->health) log->health->Tick(m.t);
+  return run.request.stop_signal == nullptr || *run.request.stop_signal == 0;
+}
+
+// After the loop: the health log's last window, the progress line's end, the last sample.
+void EndLoop(const RunParts& run, RunLog* log) {
+  if (log->health) log->health->Finish(run.robot.world().time());
+  log->progress.End();
+  if (run.request.on_sample) {
+    run.request.on_sample(log->recording.recording(), log->recorder.series(), true);
+  }
+}
+
+// Every output file is written atomically (temporary file + rename): a reader never sees half
+// of one, and a failure names the path.
+void WriteRunFiles(const RunRequest& request, const sim::Scenario& scenario,
+                   const RunSummary& summary, RunLog* log) {
+  const std::filesystem::path out = request.out_dir;
+  log->recorder.Finish();  // timeseries.csv, streamed while the run logged
+  WriteAtomically(out / "summary.json", ToJson(summary));
+  WriteAtomically(out / "diagnostics.json", DiagnosticsJson(log->diagnostics));
+  log->recording.SetRun(scenario.name, request.mode, request.seed, summary.approximations);
+  log->recording.SetSignals(log->recorder.series());
+  WriteAtomically(out / "recording.json", RecordingToJson(log->recording.recording()));
+}
+
 }  // namespace
 
 std::optional<std::uint32_t> RunTerrainSeed(const RunRequest& request) {
@@ -269,143 +467,37 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   RunSummary summary = StartSummary(config, request, scenario);
   summary.terrain_seed = terrain.seed;
   summary.terrain_from_run_seed = terrain.seed_from_run;
-  const std::filesystem::path out = request.out_dir;
-  // Cameras: the simulated robot renders a visual model with the grass (never in physics).
-  const bool needs_camera = mode == adaptation::AdaptationMode::kExteroceptive ||
-                            mode == adaptation::AdaptationMode::kCombined;
+  const bool needs_camera = NeedsCamera(mode);
   sim::SimulatedRobot robot(model, config.sim, terrain, static_cast<std::uint64_t>(request.seed),
                             needs_camera || config.runner.perception_in_all_modes);
-  if (!robot.camera_error().empty()) {
-    if (needs_camera)
-      throw std::runtime_error("stereo cameras unavailable: " + robot.camera_error());
-    summary.approximations.push_back("no stereo camera: " + robot.camera_error());
-  }
+  CheckCamera(robot, needs_camera, &summary);
   stack::Controller controller(config.stack, model);
-  // The scenario's faults, injected between the simulated robot and the controller.
-  std::vector<stack::FaultSpec> fault_specs;
-  std::vector<std::string> fault_segments;
-  for (const sim::ScheduledFault& f : scenario.faults) {
-    stack::FaultSpec spec = f.spec;
-    for (const auto& seg : terrain.segments) {
-      if (!f.segment.empty() && seg.name == f.segment) spec.at_x = seg.x_begin;
-    }
-    fault_specs.push_back(spec);
-    fault_segments.push_back(f.segment);
-  }
-  stack::FaultInjector injector(robot, fault_specs, model.camera_intrinsics().width,
+  const ScheduledFaults faults = ScheduleFaults(scenario, terrain);
+  stack::FaultInjector injector(robot, faults.specs, model.camera_intrinsics().width,
                                 model.camera_intrinsics().height, 3,
                                 static_cast<std::uint64_t>(request.seed) + 0x5eedULL);
-  if (!fault_specs.empty()) {
-    summary.approximations.push_back(
-        "faults: injected at the robot interface by the scenario's faults section (simulated "
-        "sensor and servo faults, not a bus protocol model)");
-  }
   // Soak (issue 14 item 7): --laps walks the course there and back (1: once).
   controller.SetPath(navigation::LapWaypoints(terrain.waypoints, request.laps));
-  if (request.laps > 1) {
-    summary.approximations.push_back(
-        "laps: " + std::to_string(request.laps) +
-        " passes there and back; distance_m, velocity_mean and CoT count net progress along x, "
-        "so they do not measure the walk (a soak run: read memory and tick times instead)");
-  }
+  AddFaultAndLapLabels(!faults.specs.empty(), request.laps, &summary);
   controller.SetInitialPose(StartPose(robot.world()));
 
-  LoopOptions options;
-  options.max_time_s = request.max_time_s > 0.0
-                           ? request.max_time_s
-                           : request.laps * terrain.length() / config.runner.min_speed_for_timeout +
-                                 config.runner.timeout_margin;
-  const double log_period = 1.0 / config.runner.log_rate;
-  double next_log = 0.0;
-  const double x_start = robot.world().X_WB().translation().x();
-  double path_length = 0.0;
-  Vec3 last_truth = robot.world().X_WB().translation();
-  // Soak (issue 14 item 7): memory stays flat however long the walk. timeseries.csv is streamed
-  // as it is logged; the in-memory signals and the viewer's recording keep a bounded number of
-  // rows, their rates halving once kRecordingFullRateWindow_s is filled (docs/recording.md),
-  // except under a live view, which reads them by row count.
-  const bool bounded_recording = !request.on_sample;
-  RecorderOptions recorder_options;
-  for (const auto& seg : terrain.segments) {
-    recorder_options.segments.push_back({seg.name, seg.x_begin, seg.x_end});
-  }
-  recorder_options.mass = robot.world().mass();
-  if (!request.out_dir.empty()) recorder_options.csv_path = out / "timeseries.csv";
-  if (bounded_recording) {
-    recorder_options.max_rows =
-        static_cast<std::size_t>(kRecordingFullRateWindow_s * config.runner.log_rate);
-  }
-  Recorder recorder(recorder_options);
-  Progress progress(request, terrain);
-  // The viewer's recording (issue 15, docs/recording.md), sampled after every tick.
-  RunRecorder recording(
-      robot.world(), terrain, config.camera, kRecordingFrameRate,
-      bounded_recording ? static_cast<std::size_t>(kRecordingFullRateWindow_s * kRecordingFrameRate)
-                        : 0);
-  // Simulator diagnostics and power breakdown per segment (issue 9), in summary.json.
-  sim::Diagnostics diagnostics(terrain);
-  sim::PowerAccumulator power_terms(terrain.segments.size());
-  const double duty_factor = gait::DutyFactorOf(config.stack.gait.type);
-  const double dt = robot.control_period();
-  // Soak: memory and tick times per window of robot time (--health-log).
-  std::unique_ptr<LoopHealthLog> health;
-  if (!request.health_log.empty()) {
-    health = std::make_unique<LoopHealthLog>(request.health_log, request.health_period_s, dt);
-    options.tick_window = health->tick_window();
-  }
-  auto on_tick = [&](const stack::Measurements& m) {
-    const Vec3 p = robot.world().X_WB().translation();
-    {
-      const stack::ControllerTelemetry& tel = controller.telemetry();
-      sim::DiagnosticsInput in;
-      in.stance = tel.stance;
-      in.f_stride = tel.adaptation.f_stride;
-      in.duty_factor = duty_factor;
-      in.nominal_speed = std::hypot(tel.twist.v_x, tel.twist.v_y);
-      diagnostics.Update(robot.world(), in, dt);
-      power_terms.Add(terrain.SegmentAt(p.x()), robot.world().power(), dt);
-    }
-    injector.SetCoursePosition(p.x());
-    path_length += (p - last_truth).head<2>().norm();
-    last_truth = p;
-    if (m.t >= next_log || controller.finished()) {
-      next_log += log_period;
-      TickView view = ViewOf(robot, terrain, m, controller);
-      const sim::SegmentDiagnostics& so_far = diagnostics.total();
-      view.toe_strikes = so_far.toe_strikes;
-      view.stumbles = so_far.stumbles;
-      view.stance_slip_m = so_far.stance_slip_m;
-      for (const sim::ServoOutput& servo : robot.world().servo_outputs()) {
-        view.servos_at_limit += servo.limited ? 1 : 0;
-      }
-      recorder.Record(view, controller.data().walking);
-    }
-    recording.Sample(robot.world(), controller.data().pose.p_WB, controller.last_frame());
-    if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), false);
-    progress.Show(m.t, p.x());
-    if (health) health->Tick(m.t);
-    return request.stop_signal == nullptr || *request.stop_signal == 0;
-  };
-  auto on_frame = [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); };
-  const LoopResult loop = RunClosedLoop(injector, controller, options, on_tick, on_frame);
-  if (health) health->Finish(robot.world().time());
-  progress.End();
-  if (request.on_sample) request.on_sample(recording.recording(), recorder.series(), true);
+  // The loop, measured and logged after every tick.
+  RunLog log(config, request, terrain, robot);
+  const RunParts run{request, terrain, robot, controller, injector};
+  const LoopOptions options = LoopOptionsFor(request, terrain, config.runner, log.health.get());
+  const LoopResult loop = RunClosedLoop(
+      injector, controller, options,
+      [&](const stack::Measurements& m) { return OnTick(run, m, &log); },
+      [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); });
+  EndLoop(run, &log);
+
+  // The summary, then the output files.
   SetOutcome(loop, robot, controller, terrain, &summary);
-  Summarise(robot, controller, recorder, x_start, path_length, &summary);
-  AddPhysics(diagnostics, power_terms, &summary);
-  AddFaultSummary(controller, &injector.injections(), fault_segments, &summary);
+  Summarise(robot, controller, log.recorder, log.x_start, log.path_length, &summary);
+  AddPhysics(log.diagnostics, log.power_terms, &summary);
+  AddFaultSummary(controller, &injector.injections(), faults.segments, &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
-  // Every output file is written atomically (temporary file + rename): a reader never sees half
-  // of one, and a failure names the path.
-  if (!request.out_dir.empty()) {
-    recorder.Finish();  // timeseries.csv, streamed while the run logged
-    WriteAtomically(out / "summary.json", ToJson(summary));
-    WriteAtomically(out / "diagnostics.json", DiagnosticsJson(diagnostics));
-    recording.SetRun(scenario.name, request.mode, request.seed, summary.approximations);
-    recording.SetSignals(recorder.series());
-    WriteAtomically(out / "recording.json", RecordingToJson(recording.recording()));
-  }
+  if (!request.out_dir.empty()) WriteRunFiles(request, scenario, summary, &log);
   return summary;
 }
 
