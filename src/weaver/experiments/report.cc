@@ -547,41 +547,39 @@ std::string SlopeFigure(const nlohmann::json& j, const std::vector<std::string>&
   return html + "</div>";
 }
 
-/// The sec 3.2 analysis along one stance stroke (ellipsoid_analysis.h) for one leg: per slope,
-/// |strongest force axis . gravity|, torque norm per newton along gravity and (2) against the
-/// stroke position, per set; then the force ellipsoids drawn at five stroke points.
-std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
-                            const StrokeRequest& request, const std::vector<std::string>& modes,
-                            LegId leg) {
-  // The leg asked for, or the first one analysed when that one was not.
-  if (std::none_of(strokes.begin(), strokes.end(),
-                   [leg](const StrokeAnalysis& a) { return a.leg == leg; })) {
-    leg = strokes.front().leg;
+/// The analysis of `leg` for set `variant` up `slope_deg`; nullptr when there is none.
+const StrokeAnalysis* FindStroke(const std::vector<StrokeAnalysis>& strokes,
+                                 const std::string& variant, double slope_deg, LegId leg) {
+  for (const auto& a : strokes) {
+    if (a.variant == variant && a.slope_deg == slope_deg && a.leg == leg) return &a;
   }
-  std::vector<double> slopes = request.slopes_deg;
-  const double h = request.stroke_half_length;
-  auto find = [&](const std::string& v, double slope) -> const StrokeAnalysis* {
-    for (const auto& a : strokes) {
-      if (a.variant == v && a.slope_deg == slope && a.leg == leg) return &a;
-    }
-    return nullptr;
-  };
-  std::string html =
-      "<h2 id='force-ellipsoid'>Force ellipsoid and manipulability (2) along the stance stroke "
-      "(sec 3.2)</h2>" +
-      Legend(modes) + "<p>Leg " + std::string(kLegNames[Idx(leg)]) + " (paper leg " +
-      std::to_string(PaperNumber(leg)) +
-      "), its foot moving through the stance stroke from the front (+" + Fmt(1e3 * h, 0) +
-      " mm along x<sub>B</sub>) to the rear (&minus;" + Fmt(1e3 * h, 0) +
-      " mm) on a ramp rising ahead, computed from the robot model with the controller's "
-      "placement of the foot and each set's foot orientation (ellipsoid_analysis.h; all six "
-      "legs in force_ellipsoid.json). Top row: |strongest force axis &middot; gravity| (what "
-      "the aligned orientation maximises at the nominal stance foot). Middle: the joint torque "
-      "norm ||J<sub>v</sub><sup>T</sup> &gcirc;|| that holds one newton of foot force along "
-      "gravity. Bottom: the velocity ellipsoid volume (2). The y axes of this figure do not start "
-      "at 0. Open markers: the orientation is not "
-      "exactly reachable there (the controller then blends towards the vertical tarsus).</p>"
-      "<div style='display:flex;flex-wrap:wrap;gap:4px'>";
+  return nullptr;
+}
+
+/// The ellipsoid figure's heading, legend and the paragraph saying what its panels are; `h`:
+/// the stroke's half length [m].
+std::string EllipsoidIntro(const std::vector<std::string>& modes, LegId leg, double h) {
+  return "<h2 id='force-ellipsoid'>Force ellipsoid and manipulability (2) along the stance "
+         "stroke (sec 3.2)</h2>" +
+         Legend(modes) + "<p>Leg " + std::string(kLegNames[Idx(leg)]) + " (paper leg " +
+         std::to_string(PaperNumber(leg)) +
+         "), its foot moving through the stance stroke from the front (+" + Fmt(1e3 * h, 0) +
+         " mm along x<sub>B</sub>) to the rear (&minus;" + Fmt(1e3 * h, 0) +
+         " mm) on a ramp rising ahead, computed from the robot model with the controller's "
+         "placement of the foot and each set's foot orientation (ellipsoid_analysis.h; all six "
+         "legs in force_ellipsoid.json). Top row: |strongest force axis &middot; gravity| (what "
+         "the aligned orientation maximises at the nominal stance foot). Middle: the joint "
+         "torque norm ||J<sub>v</sub><sup>T</sup> &gcirc;|| that holds one newton of foot force "
+         "along gravity. Bottom: the velocity ellipsoid volume (2). The y axes of this figure do "
+         "not start at 0. Open markers: the orientation is not "
+         "exactly reachable there (the controller then blends towards the vertical tarsus).</p>"
+         "<div style='display:flex;flex-wrap:wrap;gap:4px'>";
+}
+
+/// Per figure (rows) and slope (columns), the figure against the stroke position, per set.
+std::string StrokePanels(const std::vector<StrokeAnalysis>& strokes,
+                         const std::vector<double>& slopes, const std::vector<std::string>& modes,
+                         LegId leg, double h) {
   std::vector<double> ticks = {h, h / 2, 0.0, -h / 2, -h};
   struct Row {
     std::string title;
@@ -592,11 +590,12 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
       {"alignment |a.g|", [](const StrokePoint& p) { return p.alignment; }, 1.0},
       {"torque per newton [N m/N]", [](const StrokePoint& p) { return p.torque_per_newton; }, 1.0},
       {"V of (2) [1e-3 m^3]", [](const StrokePoint& p) { return p.volume; }, 1e3}};
+  std::string html;
   for (const auto& row : rows) {
     for (double slope : slopes) {
       std::vector<PointSeries> series;
       for (std::size_t m = 0; m < modes.size(); ++m) {
-        const StrokeAnalysis* a = find(modes[m], slope);
+        const StrokeAnalysis* a = FindStroke(strokes, modes[m], slope, leg);
         if (a == nullptr) continue;
         PointSeries s{modes[m], kColors[m % kColors.size()], {}, {}, {}, {}, ""};
         for (const auto& p : a->points) {
@@ -610,16 +609,64 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
                     series, h * 1.08, -h * 1.08, ticks, 2, 290, 165, false);
     }
   }
-  html += "</div>";
+  return html;
+}
 
-  // The ellipsoids themselves, projected on the vertical plane through the direction of travel.
+/// One set's force ellipses up one slope, in the vertical plane through the direction of
+/// travel: the ground through the feet, gravity, the ellipses at five stroke points.
+/// `scale_f`: drawn length per unit of the ellipses' semi-axes [px].
+std::string EllipseDrawing(const StrokeAnalysis& a, const std::string& mode,
+                           const std::string& color, double slope, double scale_f) {
+  const double W = 290, H = 190, scale_m = 900.0;
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
+                    Fmt(H, 0) +
+                    "' font-family='sans-serif' font-size='10'><rect x='0.5' y='0.5' "
+                    "width='" +
+                    Fmt(W - 1, 0) + "' height='" + Fmt(H - 1, 0) + "' fill='none' stroke='#ccc'/>";
+  svg += "<text x='6' y='13' fill='" + color + "'>" + HtmlEscape(mode) + ", " + Fmt(slope, 0) +
+         " deg (delta_d " + Fmt(RadToDeg(a.orientation.delta), 0) + ", beta_d " +
+         Fmt(RadToDeg(a.orientation.beta), 0) + " deg)</text>";
+  const Vec2 mid = a.points[a.points.size() / 2].p_plane;
+  auto sx = [&](double x) { return W / 2 + scale_m * (x - mid.x()); };
+  auto sy = [&](double z) { return H / 2 + 10 - scale_m * (z - mid.y()); };
+  const Vec2 front = a.points.front().p_plane, rear = a.points.back().p_plane;
+  const Vec2 g0 = rear - 0.4 * (front - rear), g1 = front + 0.4 * (front - rear);
+  svg += "<line x1='" + Fmt(sx(g0.x()), 1) + "' y1='" + Fmt(sy(g0.y()), 1) + "' x2='" +
+         Fmt(sx(g1.x()), 1) + "' y2='" + Fmt(sy(g1.y()), 1) +
+         "' stroke='#a08060' stroke-width='2'/>";
+  svg += "<line x1='" + Fmt(W - 20, 0) + "' y1='24' x2='" + Fmt(W - 20, 0) +
+         "' y2='58' stroke='#888' stroke-width='2'/><polygon points='" + Fmt(W - 24, 0) + ",56 " +
+         Fmt(W - 16, 0) + ",56 " + Fmt(W - 20, 0) + ",64' fill='#888'/>";
+  const std::size_t n = a.points.size();
+  for (std::size_t k = 0; k < n; k += std::max<std::size_t>(1, (n - 1) / 4)) {
+    const StrokePoint& p = a.points[k];
+    const double cx = sx(p.p_plane.x()), cy = sy(p.p_plane.y());
+    svg += "<ellipse cx='" + Fmt(cx, 1) + "' cy='" + Fmt(cy, 1) + "' rx='" +
+           Fmt(scale_f * p.ellipse_major, 1) + "' ry='" + Fmt(scale_f * p.ellipse_minor, 1) +
+           "' transform='rotate(" + Fmt(-RadToDeg(p.ellipse_angle), 1) + " " + Fmt(cx, 1) + " " +
+           Fmt(cy, 1) + ")' fill='" + color + "' fill-opacity='0.12' stroke='" + color + "'" +
+           (p.status != kinematics::IkStatus::kReached ? " stroke-dasharray='3,2'" : "") +
+           "/><circle cx='" + Fmt(cx, 1) + "' cy='" + Fmt(cy, 1) + "' r='1.8' fill='black'/>";
+  }
+  svg += "<text x='6' y='" + Fmt(H - 6, 0) + "' fill='#555'>means: align. " +
+         Fmt(a.alignment_mean, 3) + ", torque/N " + Fmt(a.torque_per_newton_mean, 3) +
+         "; forward &#8594;</text>";
+  return svg + "</svg>";
+}
+
+/// The ellipsoids themselves, projected on the vertical plane through the direction of travel:
+/// one drawing per set (rows) and slope (columns), all to one scale; nothing when no ellipse
+/// has a size.
+std::string EllipseDrawings(const std::vector<StrokeAnalysis>& strokes,
+                            const std::vector<double>& slopes,
+                            const std::vector<std::string>& modes, LegId leg) {
   double largest = 0.0;
   for (const auto& a : strokes) {
     if (a.leg != leg) continue;
     for (const auto& p : a.points) largest = std::max(largest, p.ellipse_major);
   }
-  if (!(largest > 0.0)) return html;
-  html +=
+  if (!(largest > 0.0)) return "";
+  std::string html =
       "<p>The force ellipsoid {f : ||J<sub>v</sub><sup>T</sup> f|| &le; 1} projected on the "
       "vertical plane through the direction of travel (forward to the right, z up: in stance "
       "the foot moves from right to left), at five points of the stroke, for each set (rows) and "
@@ -629,50 +676,30 @@ std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
       " N per N m of torque norm). The longer the ellipse along gravity, the less torque the leg "
       "spends holding the body up.</p><div id='force-ellipsoid-drawing' "
       "style='display:flex;flex-wrap:wrap;gap:4px'>";
-  const double W = 290, H = 190, scale_m = 900.0, scale_f = 34.0 / largest;
   for (std::size_t m = 0; m < modes.size(); ++m) {
     for (double slope : slopes) {
-      const StrokeAnalysis* a = find(modes[m], slope);
+      const StrokeAnalysis* a = FindStroke(strokes, modes[m], slope, leg);
       if (a == nullptr) continue;
-      std::string svg =
-          "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" + Fmt(H, 0) +
-          "' font-family='sans-serif' font-size='10'><rect x='0.5' y='0.5' "
-          "width='" +
-          Fmt(W - 1, 0) + "' height='" + Fmt(H - 1, 0) + "' fill='none' stroke='#ccc'/>";
-      svg += "<text x='6' y='13' fill='" + kColors[m % kColors.size()] + "'>" +
-             HtmlEscape(modes[m]) + ", " + Fmt(slope, 0) + " deg (delta_d " +
-             Fmt(RadToDeg(a->orientation.delta), 0) + ", beta_d " +
-             Fmt(RadToDeg(a->orientation.beta), 0) + " deg)</text>";
-      const Vec2 mid = a->points[a->points.size() / 2].p_plane;
-      auto sx = [&](double x) { return W / 2 + scale_m * (x - mid.x()); };
-      auto sy = [&](double z) { return H / 2 + 10 - scale_m * (z - mid.y()); };
-      const Vec2 front = a->points.front().p_plane, rear = a->points.back().p_plane;
-      const Vec2 g0 = rear - 0.4 * (front - rear), g1 = front + 0.4 * (front - rear);
-      svg += "<line x1='" + Fmt(sx(g0.x()), 1) + "' y1='" + Fmt(sy(g0.y()), 1) + "' x2='" +
-             Fmt(sx(g1.x()), 1) + "' y2='" + Fmt(sy(g1.y()), 1) +
-             "' stroke='#a08060' stroke-width='2'/>";
-      svg += "<line x1='" + Fmt(W - 20, 0) + "' y1='24' x2='" + Fmt(W - 20, 0) +
-             "' y2='58' stroke='#888' stroke-width='2'/><polygon points='" + Fmt(W - 24, 0) +
-             ",56 " + Fmt(W - 16, 0) + ",56 " + Fmt(W - 20, 0) + ",64' fill='#888'/>";
-      const std::size_t n = a->points.size();
-      for (std::size_t k = 0; k < n; k += std::max<std::size_t>(1, (n - 1) / 4)) {
-        const StrokePoint& p = a->points[k];
-        const double cx = sx(p.p_plane.x()), cy = sy(p.p_plane.y());
-        svg += "<ellipse cx='" + Fmt(cx, 1) + "' cy='" + Fmt(cy, 1) + "' rx='" +
-               Fmt(scale_f * p.ellipse_major, 1) + "' ry='" + Fmt(scale_f * p.ellipse_minor, 1) +
-               "' transform='rotate(" + Fmt(-RadToDeg(p.ellipse_angle), 1) + " " + Fmt(cx, 1) +
-               " " + Fmt(cy, 1) + ")' fill='" + kColors[m % kColors.size()] +
-               "' fill-opacity='0.12' stroke='" + kColors[m % kColors.size()] + "'" +
-               (p.status != kinematics::IkStatus::kReached ? " stroke-dasharray='3,2'" : "") +
-               "/><circle cx='" + Fmt(cx, 1) + "' cy='" + Fmt(cy, 1) + "' r='1.8' fill='black'/>";
-      }
-      svg += "<text x='6' y='" + Fmt(H - 6, 0) + "' fill='#555'>means: align. " +
-             Fmt(a->alignment_mean, 3) + ", torque/N " + Fmt(a->torque_per_newton_mean, 3) +
-             "; forward &#8594;</text>";
-      html += svg + "</svg>";
+      html += EllipseDrawing(*a, modes[m], kColors[m % kColors.size()], slope, 34.0 / largest);
     }
   }
   return html + "</div>";
+}
+
+/// The sec 3.2 analysis along one stance stroke (ellipsoid_analysis.h) for one leg: per slope,
+/// |strongest force axis . gravity|, torque norm per newton along gravity and (2) against the
+/// stroke position, per set; then the force ellipsoids drawn at five stroke points.
+std::string EllipsoidFigure(const std::vector<StrokeAnalysis>& strokes,
+                            const StrokeRequest& request, const std::vector<std::string>& modes,
+                            LegId leg) {
+  // The leg asked for, or the first one analysed when that one was not.
+  if (std::none_of(strokes.begin(), strokes.end(),
+                   [leg](const StrokeAnalysis& a) { return a.leg == leg; })) {
+    leg = strokes.front().leg;
+  }
+  const double h = request.stroke_half_length;
+  return EllipsoidIntro(modes, leg, h) + StrokePanels(strokes, request.slopes_deg, modes, leg, h) +
+         "</div>" + EllipseDrawings(strokes, request.slopes_deg, modes, leg);
 }
 
 }  // namespace
