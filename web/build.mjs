@@ -26,6 +26,8 @@ const result = await esbuild.build({
 });
 const js = result.outputFiles[0].text;
 if (/<\/script/i.test(js)) throw new Error('bundle contains </script: cannot be inlined');
+// The bundle precedes the recording's slot, which `weaver view` finds as the first match.
+if (js.includes('<!--WEAVER_RECORDING-->')) throw new Error('bundle contains the recording placeholder');
 const template = readFileSync(join(here, 'src/viewer.html'), 'utf8');
 if (!template.includes('<!--WEAVER_RECORDING-->')) throw new Error('template lacks <!--WEAVER_RECORDING-->');
 const page = template.replace('<!--WEAVER_BUNDLE-->', () => `<script>${js}</script>`);

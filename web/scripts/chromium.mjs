@@ -11,14 +11,20 @@ export function chromiumPath() {
   return null;
 }
 
-/** A headless browser with software WebGL (SwiftShader), as on a machine without a GPU. */
+/**
+ * A headless browser with software WebGL (SwiftShader), as on a machine without a GPU.
+ * SwiftShader for WebGL only (--use-angle=swiftshader-webgl, the compositor in software): with
+ * --use-angle=swiftshader, which runs the whole GPU process on it, creating the first WebGL
+ * context took about 2 s more in Debian's chromium 156 (measured with web/scripts/measure.mjs,
+ * docs/recording.md "Opening time").
+ */
 export async function launch() {
   const executablePath = chromiumPath();
   if (!executablePath) throw new Error('chromium not found (apt-get install chromium)');
   return chromium.launch({
     executablePath,
     headless: true,
-    args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox',
+    args: ['--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader', '--no-sandbox',
            '--disable-gpu-sandbox', '--allow-file-access-from-files'],
   });
 }

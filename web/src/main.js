@@ -1,26 +1,81 @@
 // The viewer page: loads the recording embedded in the page (or, live, from the server that
 // runs the simulation), builds the scene and the plots, and runs play / pause / speed / scrub /
 // follow. `window.weaverViewer` exposes the state for the browser tests.
+//
+// Start-up order, for a fast first frame under software WebGL (docs/recording.md, "Opening
+// time"): the WebGL context and shader compilation first (the bundle precedes the recording in
+// the page), then decode, build the scene, draw one frame and wait for its pixels; only then
+// the plots (below the 3D view) and the animation loop.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { parseRecording, duration, segmentAt, indexAt } from './recording.js';
-import { buildScene } from './scene.js';
+import { buildScene, createMaterials, warmUp } from './scene.js';
 import { PlotPanel, panelsOf, segmentEntryTimes } from './plots.js';
+import { LabelLayer } from './labels.js';
 import { appendChunk } from './live.js';
 
 const $ = (id) => document.getElementById(id);
 
+// Marks of the page's start in ms since navigation start (performance.now()), kept here for the
+// tests and web/scripts/measure.mjs and as performance marks 'weaver:NAME' for DevTools:
+// script (the bundle runs), renderer (WebGL context, shaders started), parsed (the HTML parser
+// has read the page), decoded (recording parsed), scene (built),
+// first_frame (the first frame's pixels are complete: robot and course drawn), plots (drawn; the
+// page is ready).
 const timings = {};
-const stamp = (name) => { timings[name] = Math.round(performance.now()); };
+function mark(name) {
+  performance.mark(`weaver:${name}`);
+  timings[name] = Math.round(performance.now());
+}
 
-function start(rec, live) {
-  stamp('parsed');
-  const canvas = $('scene');
-  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+/**
+ * Whether WebGL runs on the CPU (SwiftShader, llvmpipe: headless Chromium, machines without a
+ * GPU). Only a context can tell, so a throwaway one on a detached canvas is asked and dropped.
+ */
+function softwareWebgl() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return true;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+
+function createRenderer(canvas) {
+  // Multisampling multiplies the fragment work, which a software rasteriser does on the CPU:
+  // it made every frame about twice as slow there. With a GPU it is nearly free: keep it.
+  const software = softwareWebgl();
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: !software, preserveDrawingBuffer: true });
   renderer.setPixelRatio(1);
-  stamp('renderer');
-  let built = buildScene(rec);
-  stamp('scene');
+  return { renderer, software };
+}
+
+/**
+ * Blocks until the frame drawn so far has its pixels. Chromium's WebGL finish() only flushes
+ * the commands; reading one pixel back waits for them (SwiftShader compiles its shaders there).
+ */
+function waitForPixels(renderer) {
+  const gl = renderer.getContext();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+}
+
+/** Runs f once the frame now being prepared has gone to the screen (the next task after it). */
+function afterNextPaint(f) {
+  requestAnimationFrame(() => setTimeout(f, 0));
+}
+
+/** Resolves once the HTML parser has read the whole page (the recording is below the bundle). */
+function documentParsed() {
+  if (document.readyState !== 'loading') return Promise.resolve();
+  return new Promise((resolve) => document.addEventListener('DOMContentLoaded', resolve, { once: true }));
+}
+
+function start(rec, live, gfx) {
+  const canvas = $('scene');
+  const { renderer, software, materials } = gfx;
+  let built = buildScene(rec, materials);
+  let labels = new LabelLayer($('labels'), built.labels);
+  mark('scene');
   const camera = new THREE.PerspectiveCamera(50, 1, 0.02, 60);
   camera.up.set(0, 0, 1);
   const controls = new OrbitControls(camera, canvas);
@@ -48,15 +103,16 @@ function start(rec, live) {
     const host = $('plots');
     host.innerHTML = '';
     const entries = segmentEntryTimes(rec);
+    const width = Math.max(host.clientWidth, 600);
     panels = panelsOf(rec).map((p) => {
       const c = document.createElement('canvas');
-      c.width = Math.max(host.clientWidth, 600); c.height = 130;
+      c.width = width; c.height = 130;
       c.className = 'plot';
       host.appendChild(c);
       return new PlotPanel(c, rec, p, entries);
     });
+    for (const panel of panels) panel.draw(t);
   }
-  buildPlots();
 
   function resize() {
     const w = canvas.clientWidth, h = canvas.clientHeight;
@@ -67,6 +123,10 @@ function start(rec, live) {
     }
   }
 
+  // Frames are drawn when something changed (time, camera, overlay, size), not on every
+  // animation frame: a software renderer would otherwise keep a core busy while paused.
+  let dirty = true;
+  controls.addEventListener('change', () => { dirty = true; });
   const last = new THREE.Vector3().copy(p0);
   function render() {
     resize();
@@ -80,9 +140,11 @@ function start(rec, live) {
     last.copy(p);
     controls.update();
     renderer.render(built.scene, camera);
+    labels.update(camera, canvas.width, canvas.height);
     for (const panel of panels) panel.draw(t);
     const seg = segmentAt(rec, p.x);
     $('clock').textContent = `t = ${t.toFixed(2)} / ${t1().toFixed(2)} s   x = ${p.x.toFixed(2)} m   segment ${seg ? seg.name : '-'}`;
+    dirty = false;
   }
 
   function setTime(v) {
@@ -99,8 +161,9 @@ function start(rec, live) {
   });
   $('play').textContent = playing ? 'pause' : 'play';
   $('speed').addEventListener('change', () => { speed = parseFloat($('speed').value); });
-  $('follow').addEventListener('change', () => { follow = $('follow').checked; });
+  $('follow').addEventListener('change', () => { follow = $('follow').checked; dirty = true; });
   $('overlay').addEventListener('change', () => { overlay = $('overlay').value; render(); });
+  window.addEventListener('resize', () => { dirty = true; });
 
   let wall = performance.now();
   function tick(now) {
@@ -110,8 +173,9 @@ function start(rec, live) {
       t += dt * speed;
       if (t >= t1()) { t = t1(); if (!live) { playing = false; $('play').textContent = 'play'; } }
       slider.value = String(t);
+      dirty = true;
     }
-    render();
+    if (dirty) render();
     requestAnimationFrame(tick);
   }
 
@@ -123,10 +187,12 @@ function start(rec, live) {
   ].join(' · ');
 
   render();
-  stamp('first_frame');
+  waitForPixels(renderer);
+  mark('first_frame');
   window.weaverViewer = {
     timings,
-    ready: true,
+    softwareWebgl: software,
+    ready: false,
     recording: rec,
     time: () => t,
     duration: () => t1() - t0(),
@@ -138,7 +204,15 @@ function start(rec, live) {
     frameIndex: () => indexAt(rec.frames.t, t),
     plotCount: () => panels.length,
   };
-  requestAnimationFrame(tick);
+
+  // The plots are below the 3D view: drawn once the first frame is on the screen.
+  afterNextPaint(() => {
+    buildPlots();
+    mark('plots');
+    window.weaverViewer.ready = true;
+    wall = performance.now();
+    requestAnimationFrame(tick);
+  });
 
   if (live) {
     // Live: fetch what the simulation added since the last poll; rebuild the static parts
@@ -152,10 +226,12 @@ function start(rec, live) {
         if (appendChunk(rec, chunk) && performance.now() - rebuilt > 1000) {
           rebuilt = performance.now();
           built.scene.traverse((o) => o.geometry?.dispose?.());
-          built = buildScene(rec);
+          built = buildScene(rec, materials);
+          labels = new LabelLayer($('labels'), built.labels);
           buildPlots();
         }
         if (atEnd) t = t1();
+        dirty = true;
         syncSlider();
         $('title').textContent = `${rec.meta.scenario} · ${rec.meta.mode} · seed ${rec.meta.seed} · ${chunk.done ? 'run finished' : 'LIVE'}`;
         if (!chunk.done) setTimeout(poll, 250);
@@ -168,11 +244,22 @@ function start(rec, live) {
 }
 
 async function main() {
-  stamp('script');
-  const embedded = document.getElementById('recording');
+  mark('script');
+  // The bundle comes before the recording in the page: the WebGL context and the shaders are
+  // started while the parser still reads the recording.
+  const gfx = createRenderer($('scene'));
+  gfx.materials = createMaterials();
+  warmUp(gfx.renderer, gfx.materials);
+  mark('renderer');
+  await documentParsed();
+  mark('parsed');
+  // The page `weaver view` writes embeds the recording; the live page's slot stays empty.
+  const embedded = document.getElementById('recording')?.textContent ?? '';
   try {
-    if (embedded && embedded.textContent.trim().length > 2) {
-      start(parseRecording(embedded.textContent), false);
+    if (/\S/.test(embedded.slice(0, 64))) {
+      const rec = parseRecording(embedded);
+      mark('decoded');
+      start(rec, false, gfx);
     } else {
       // Live: a page opened before the run's first frame waits for one (an empty recording has
       // no time axis to start from).
@@ -181,7 +268,8 @@ async function main() {
         await new Promise((resolve) => setTimeout(resolve, 200));
         rec = parseRecording(await (await fetch('/recording.json')).json());
       }
-      start(rec, true);
+      mark('decoded');
+      start(rec, true, gfx);
     }
   } catch (e) {
     $('title').textContent = `cannot show this recording: ${e.message}`;

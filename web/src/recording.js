@@ -7,8 +7,11 @@ export const POSE_FLOATS = 7;
 
 const DTYPES = { f32: Float32Array, u16: Uint16Array, u8: Uint8Array };
 
-/** Bytes of a base64 string (atob in browsers, Buffer in node). */
+/** Bytes of a base64 string (a fresh Uint8Array of its own buffer, or a view of node's). */
 function base64Bytes(text) {
+  // The engine's own decoder where there is one (Chromium 140+, Firefox 133+, Safari 18.2+):
+  // several times faster than atob and a byte loop, which took most of the decoding time.
+  if (typeof Uint8Array.fromBase64 === 'function') return Uint8Array.fromBase64(text);
   if (typeof atob === 'function') {
     const bin = atob(text);
     const out = new Uint8Array(bin.length);
@@ -23,14 +26,14 @@ export function decodeBlock(block, where) {
   if (!block || typeof block !== 'object') throw new Error(`recording: missing block '${where}'`);
   const Type = DTYPES[block.dtype];
   if (!Type) throw new Error(`recording: block '${where}' has unknown dtype '${block.dtype}'`);
-  const bytes = base64Bytes(block.b64 ?? '');
+  let bytes = base64Bytes(block.b64 ?? '');
   if (bytes.length % Type.BYTES_PER_ELEMENT !== 0) {
     throw new Error(`recording: block '${where}' is not a whole number of values`);
   }
-  // Copy into an aligned buffer: the decoded bytes may start at any offset.
-  const aligned = new Uint8Array(bytes.length);
-  aligned.set(bytes);
-  const values = new Type(aligned.buffer);
+  // A typed array must start at a multiple of its element size: copy the bytes if a view
+  // (node's pooled Buffer) does not.
+  if (bytes.byteOffset % Type.BYTES_PER_ELEMENT !== 0) bytes = bytes.slice();
+  const values = new Type(bytes.buffer, bytes.byteOffset, bytes.length / Type.BYTES_PER_ELEMENT);
   const expected = (block.shape ?? []).reduce((a, b) => a * b, 1);
   if (values.length !== expected) {
     throw new Error(`recording: block '${where}' holds ${values.length} values, shape says ${expected}`);
@@ -100,6 +103,14 @@ export function parseRecording(input) {
             camera: j.camera, legs: need(j, 'legs', '') },
     model, terrain, frames, patches, signals,
   };
+}
+
+/**
+ * Index of the body named 'torso' (frame B) in model.bodies, 0 if none has that name. Not
+ * always 0: courses with loose stones list the stones' bodies first.
+ */
+export function torsoIndex(rec) {
+  return Math.max(rec.model.bodies.findIndex((b) => b.name === 'torso'), 0);
 }
 
 /** Index of the last sample of sorted `times` at or before t (0 before the first). */

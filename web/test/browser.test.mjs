@@ -7,7 +7,7 @@ import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { launch } from '../scripts/chromium.mjs';
-import { parseRecording, bodyPoseAt } from '../src/recording.js';
+import { parseRecording, bodyPoseAt, torsoIndex } from '../src/recording.js';
 
 const file = process.env.WEAVER_VIEWER_HTML;
 if (!file) throw new Error('set WEAVER_VIEWER_HTML to a page written by `weaver view`');
@@ -87,6 +87,30 @@ test('loads from file:// without console errors', () => {
   assert.deepEqual(errors, []);
 });
 
+test('the start is marked in order, the first frame drawn before the plots', async () => {
+  const order = ['script', 'renderer', 'parsed', 'decoded', 'scene', 'first_frame', 'plots'];
+  const { timings, marks } = await page.evaluate(() => ({
+    timings: window.weaverViewer.timings,
+    marks: performance.getEntriesByType('mark').map((m) => m.name),
+  }));
+  for (const name of order) {
+    assert.ok(Number.isFinite(timings[name]), `no mark ${name}: ${JSON.stringify(timings)}`);
+    assert.ok(marks.includes(`weaver:${name}`), `no performance mark weaver:${name}`);
+  }
+  for (let i = 1; i < order.length; i++) {
+    assert.ok(timings[order[i - 1]] <= timings[order[i]], `${order[i - 1]} after ${order[i]}: ${JSON.stringify(timings)}`);
+  }
+  // The browser the tests launch has no GPU: the page must have noticed (no multisampling).
+  assert.equal(await page.evaluate(() => window.weaverViewer.softwareWebgl), true);
+});
+
+test('the segment names are shown over the 3D view', async () => {
+  const rec = embeddedRecording();
+  const labels = await page.evaluate(() => [...document.querySelectorAll('#labels .label')].map((l) => l.textContent));
+  assert.equal(labels.length, rec.terrain.segments.length);
+  for (const s of rec.terrain.segments) assert.ok(labels.some((l) => l.startsWith(`${s.name} `)), `no label for ${s.name}`);
+});
+
 test('the 3D canvas is not blank', async () => {
   const s = await canvasStats();
   assert.ok(s.colours > 30, `only ${s.colours} colours`);
@@ -105,7 +129,7 @@ test('scrubbing moves the robot to where the recording has it', async () => {
   const pb = await page.evaluate(() => window.weaverViewer.torsoPosition());
   const { changed } = await canvasStats();
   for (const [p, t] of [[pa, ta], [pb, tb]]) {
-    const want = bodyPoseAt(rec, 0, t).p;
+    const want = bodyPoseAt(rec, torsoIndex(rec), t).p;
     for (let k = 0; k < 3; k++) assert.ok(Math.abs(p[k] - want[k]) < 1e-4, `t ${t}: ${p} vs ${want}`);
   }
   assert.ok(pb[0] - pa[0] > 0.1, `robot moved only ${pb[0] - pa[0]} m along x`);

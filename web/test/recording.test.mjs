@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import {
   parseRecording, decodeBlock, indexAt, bodyPoseAt, rotate, footholds, costOfTransport,
-  segmentAt, duration, POSE_FLOATS,
+  segmentAt, duration, torsoIndex, POSE_FLOATS,
 } from '../src/recording.js';
 
 const block = (Type, dtype, values, shape) => ({
@@ -139,15 +139,22 @@ test('segmentAt uses half-open intervals', () => {
   assert.equal(segmentAt(r, 2), null);
 });
 
+test('torsoIndex finds the torso behind the stones, 0 without one', () => {
+  const bodies = (...names) => ({ model: { bodies: names.map((name) => ({ name, parent: -1 })) } });
+  assert.equal(torsoIndex(bodies('stone_0', 'stone_1', 'torso', 'LF_coxa')), 2);
+  assert.equal(torsoIndex(bodies('torso', 'LF_coxa')), 0);
+  assert.equal(torsoIndex(bodies('base')), 0);
+});
+
 test('a recording written by weaver run parses', { skip: !process.env.WEAVER_RECORDING }, () => {
   const r = parseRecording(readFileSync(process.env.WEAVER_RECORDING, 'utf8'));
   assert.ok(r.frames.count > 10);
-  assert.equal(r.model.bodies[0].name, 'torso');
+  assert.equal(r.model.bodies[torsoIndex(r)].name, 'torso');
   assert.equal(r.model.geoms.filter((g) => g.name.endsWith('_foot')).length, 6);
   assert.ok(r.signals.names.includes('c_virt'));
   // Frames at the recording rate, torso above the ground.
   const dt = r.frames.t[1] - r.frames.t[0];
   assert.ok(Math.abs(dt - 1 / r.frames.rate) < 0.02, `dt ${dt}`);
-  assert.ok(bodyPoseAt(r, 0, r.frames.t[5]).p[2] > 0.05);
+  assert.ok(bodyPoseAt(r, torsoIndex(r), r.frames.t[5]).p[2] > 0.05);
   assert.ok(footholds(r).length > 0);
 });
