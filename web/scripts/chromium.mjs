@@ -11,12 +11,18 @@ export function chromiumPath() {
   return null;
 }
 
+function glFlags() {
+  const custom = process.env.WEAVER_CHROMIUM_GL?.trim();
+  return custom ? custom.split(/\s+/) : ['--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader'];
+}
+
 /**
  * A headless browser with software WebGL (SwiftShader), as on a machine without a GPU.
  * SwiftShader for WebGL only (--use-angle=swiftshader-webgl, the compositor in software): with
  * --use-angle=swiftshader, which runs the whole GPU process on it, creating the first WebGL
  * context took about 2 s more in Debian's chromium 156 (measured with web/scripts/measure.mjs,
- * docs/recording.md "Opening time").
+ * docs/recording.md "Opening time"). WEAVER_CHROMIUM_GL replaces these GL flags (space separated),
+ * to compare back-ends.
  */
 export async function launch() {
   const executablePath = chromiumPath();
@@ -24,7 +30,6 @@ export async function launch() {
   return chromium.launch({
     executablePath,
     headless: true,
-    args: ['--use-angle=swiftshader-webgl', '--enable-unsafe-swiftshader', '--no-sandbox',
-           '--disable-gpu-sandbox', '--allow-file-access-from-files'],
+    args: [...glFlags(), '--no-sandbox', '--disable-gpu-sandbox', '--allow-file-access-from-files'],
   });
 }
