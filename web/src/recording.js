@@ -2,10 +2,14 @@
 // objects and typed arrays: no DOM, no three.js, so node's test runner exercises it directly.
 
 export const FORMAT = 'weaver-recording';
-export const VERSION = 1;
+/** The newest version this reader reads; it reads every version from OLDEST_VERSION on. */
+export const VERSION = 2;
+export const OLDEST_VERSION = 1;
 export const POSE_FLOATS = 7;
+/** Position change of a row of body_pose_q.moves that marks a jump (int16's lowest value). */
+const JUMP = -32768;
 
-const DTYPES = { f32: Float32Array, u16: Uint16Array, u8: Uint8Array };
+const DTYPES = { f32: Float32Array, i32: Int32Array, i16: Int16Array, u16: Uint16Array, u8: Uint8Array };
 
 /** Bytes of a base64 string (a fresh Uint8Array of its own buffer, or a view of node's). */
 function base64Bytes(text) {
@@ -49,6 +53,71 @@ function need(obj, key, where) {
 }
 
 /**
+ * Body poses of `frames.body_pose_q` (docs/recording.md "Quantised body poses") as floats,
+ * count x bodies x 7, the same values the C++ reader gives: frame 0 from `start`, then for
+ * each bit set in `moved` (frame by frame, body by body) the next row of `moves`: position
+ * change (or JUMP: the position is the next row of `jumps`) and quaternion, in steps of
+ * p_step and q_step.
+ */
+export function decodeQuantisedPoses(q, count, bodies) {
+  const where = 'frames.body_pose_q.';
+  const pStep = need(q, 'p_step', where), qStep = need(q, 'q_step', where);
+  if (!(pStep > 0 && qStep > 0)) throw new Error(`recording: bad steps in '${where}' (${pStep}, ${qStep})`);
+  const row = bodies * POSE_FLOATS;
+  const maskBytes = (bodies + 7) >> 3;
+  const start = decodeBlock(need(q, 'start', where), `${where}start`);
+  const moved = decodeBlock(need(q, 'moved', where), `${where}moved`);
+  const moves = decodeBlock(need(q, 'moves', where), `${where}moves`);
+  const jumps = need(q, 'jumps', where);
+  if (!Array.isArray(jumps)) throw new Error(`recording: key '${where}jumps' is not a list`);
+  let nextJump = 0;
+  if (start.length !== row || moved.length !== count * maskBytes || moves.length % POSE_FLOATS !== 0) {
+    throw new Error(`recording: '${where}' blocks do not hold ${count} frames of ${bodies} bodies`);
+  }
+  // Integers in doubles: sums of int16 steps on an int32 start stay exact.
+  const now = Float64Array.from(start);
+  const out = new Float32Array(count * row);
+  let next = 0;
+  for (let f = 0; f < count; f++) {
+    if (f > 0) {
+      const mask = f * maskBytes;
+      for (let b = 0; b < bodies; b++) {
+        if (!(moved[mask + (b >> 3)] & (1 << (b & 7)))) continue;
+        if (next >= moves.length) throw new Error(`recording: '${where}moves' has fewer rows than bits set in 'moved'`);
+        const o = b * POSE_FLOATS;
+        if (moves[next] === JUMP) {
+          const p = jumps[nextJump];
+          if (!Array.isArray(p) || p.length !== 3 || !p.every(Number.isSafeInteger)) {
+            throw new Error(`recording: key '${where}jumps' row ${nextJump} is not 3 integer steps`);
+          }
+          nextJump++;
+          now[o] = p[0]; now[o + 1] = p[1]; now[o + 2] = p[2];
+        } else {
+          now[o] += moves[next]; now[o + 1] += moves[next + 1]; now[o + 2] += moves[next + 2];
+        }
+        now[o + 3] = moves[next + 3]; now[o + 4] = moves[next + 4]; now[o + 5] = moves[next + 5]; now[o + 6] = moves[next + 6];
+        next += POSE_FLOATS;
+      }
+    }
+    const base = f * row;
+    for (let k = 0; k < row; k++) out[base + k] = (k % POSE_FLOATS < 3 ? pStep : qStep) * now[k];
+  }
+  if (next !== moves.length) throw new Error(`recording: '${where}moves' has more rows than bits set in 'moved'`);
+  if (nextJump !== jumps.length) throw new Error(`recording: key '${where}jumps' has ${jumps.length} rows, 'moves' marks ${nextJump}`);
+  return out;
+}
+
+/** A signal column as floats: f32 as is, u8 / u16 as offset + scale * raw (default 0 and 1). */
+function signalColumn(block, where) {
+  const raw = decodeBlock(block, where);
+  if (raw instanceof Float32Array) return raw;
+  const offset = block.offset ?? 0, scale = block.scale ?? 1;
+  const out = new Float32Array(raw.length);
+  for (let i = 0; i < raw.length; i++) out[i] = offset + scale * raw[i];
+  return out;
+}
+
+/**
  * Parses a recording (JSON text or the parsed object) into
  * {meta, model, terrain, frames, patches, signals} with typed arrays.
  */
@@ -56,8 +125,8 @@ export function parseRecording(input) {
   const j = typeof input === 'string' ? JSON.parse(input) : input;
   if (need(j, 'format', '') !== FORMAT) throw new Error(`recording: key 'format' is not '${FORMAT}'`);
   const version = need(j, 'version', '');
-  if (version !== VERSION) {
-    throw new Error(`recording: key 'version' value ${version} is not the supported ${VERSION}`);
+  if (!Number.isInteger(version) || version < OLDEST_VERSION || version > VERSION) {
+    throw new Error(`recording: key 'version' value ${version} is not a supported one (${OLDEST_VERSION} to ${VERSION})`);
   }
   const model = need(j, 'model', '');
   const nbodies = need(model, 'bodies', 'model.').length;
@@ -67,7 +136,10 @@ export function parseRecording(input) {
     rate: need(f, 'rate', 'frames.'),
     count,
     t: decodeBlock(need(f, 't', 'frames.'), 'frames.t'),
-    bodyPose: decodeBlock(need(f, 'body_pose', 'frames.'), 'frames.body_pose'),
+    // Version 1: f32 only; version 2: quantised unless the writer found they did not fit.
+    bodyPose: version >= 2 && !('body_pose' in f)
+      ? decodeQuantisedPoses(need(f, 'body_pose_q', 'frames.'), count, nbodies)
+      : decodeBlock(need(f, 'body_pose', 'frames.'), 'frames.body_pose'),
     pEst: decodeBlock(need(f, 'p_est', 'frames.'), 'frames.p_est'),
     contacts: decodeBlock(need(f, 'contacts', 'frames.'), 'frames.contacts'),
     bodies: nbodies,
@@ -96,7 +168,7 @@ export function parseRecording(input) {
   const s = need(j, 'signals', '');
   const signals = { count: s.count, names: s.names, columns: {} };
   for (const name of s.names) {
-    signals.columns[name] = decodeBlock(need(s.columns, name, 'signals.columns.'), `signals.columns.${name}`);
+    signals.columns[name] = signalColumn(need(s.columns, name, 'signals.columns.'), `signals.columns.${name}`);
   }
   return {
     meta: { scenario: j.scenario, mode: j.mode, seed: j.seed, notes: j.notes ?? [], mass: j.mass,

@@ -1,13 +1,20 @@
 // Unit tests of the recording reader (node --test). A synthetic recording is encoded here the
-// way docs/recording.md describes; when WEAVER_RECORDING names a file written by `weaver run`,
-// the same checks of structure run on it too (the C++ writer and the JS reader agree).
+// way docs/recording.md describes, in version 1 (f32) and version 2 (quantised poses, integer
+// signals); tests/data/recording_v1.json is a version-1 file of the C++ writer; when
+// WEAVER_RECORDING names a file written by `weaver run`, the same checks of structure run on it
+// too (the C++ writer and the JS reader agree).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import {
   parseRecording, decodeBlock, indexAt, bodyPoseAt, rotate, footholds, costOfTransport,
-  segmentAt, duration, torsoIndex, POSE_FLOATS,
+  segmentAt, duration, torsoIndex, POSE_FLOATS, VERSION,
 } from '../src/recording.js';
+
+// Quantised poses: half a step of 0.05 mm, plus float32 rounding of the value read back.
+const P_STEP = 5e-5, Q_STEP = 1 / 32767;
+const POSITION_TOL = P_STEP / 2 + 1e-6;
+const QUAT_TOL = Q_STEP / 2 + 1e-7;
 
 const block = (Type, dtype, values, shape) => ({
   dtype, shape, b64: Buffer.from(new Type(values).buffer).toString('base64'),
@@ -58,6 +65,109 @@ function synthetic() {
   };
 }
 
+/**
+ * The synthetic recording in version 2, encoded here from docs/recording.md (not by the C++
+ * writer): poses as body_pose_q, the constant power column as u8 zeros above its value.
+ */
+function syntheticV2() {
+  const r = synthetic();
+  r.version = 2;
+  const bodies = 2, count = 3;
+  const poses = decodeBlock(r.frames.body_pose, 'poses');
+  const steps = Array.from(poses, (v, i) => Math.round(v / (i % POSE_FLOATS < 3 ? P_STEP : Q_STEP)));
+  const moved = [0], moves = [];
+  for (let f = 1; f < count; f++) {
+    let bits = 0;
+    for (let b = 0; b < bodies; b++) {
+      const now = (f * bodies + b) * POSE_FLOATS, before = now - bodies * POSE_FLOATS;
+      if (steps.slice(now, now + POSE_FLOATS).every((v, k) => v === steps[before + k])) continue;
+      bits |= 1 << b;
+      moves.push(...[0, 1, 2].map((k) => steps[now + k] - steps[before + k]), ...steps.slice(now + 3, now + 7));
+    }
+    moved.push(bits);
+  }
+  delete r.frames.body_pose;
+  r.frames.body_pose_q = {
+    p_step: P_STEP, q_step: Q_STEP,
+    start: block(Int32Array, 'i32', steps.slice(0, bodies * POSE_FLOATS), [bodies, POSE_FLOATS]),
+    moved: block(Uint8Array, 'u8', moved, [count, 1]),
+    moves: block(Int16Array, 'i16', moves, [moves.length / POSE_FLOATS, POSE_FLOATS]),
+    jumps: [],
+  };
+  r.signals.columns.power = { ...block(Uint8Array, 'u8', [0, 0, 0], [3]), offset: Math.fround(98.1) };
+  return r;
+}
+
+test('version 2: quantised poses within half a step of version 1, integer signals as floats', () => {
+  assert.equal(VERSION, 2);
+  const v1 = parseRecording(synthetic());
+  const v2 = parseRecording(JSON.stringify(syntheticV2()));
+  assert.ok(v2.frames.bodyPose instanceof Float32Array);
+  assert.equal(v2.frames.bodyPose.length, v1.frames.bodyPose.length);
+  v1.frames.bodyPose.forEach((want, i) => {
+    const tol = i % POSE_FLOATS < 3 ? POSITION_TOL : QUAT_TOL;
+    assert.ok(Math.abs(v2.frames.bodyPose[i] - want) <= tol, `value ${i}: ${v2.frames.bodyPose[i]} vs ${want}`);
+  });
+  assert.ok(v2.signals.columns.power instanceof Float32Array);
+  assert.deepEqual(Array.from(v2.signals.columns.power), Array.from(v1.signals.columns.power));
+  assert.equal(footholds(v2).length, 1);
+});
+
+test('version 2: a move past int16 is a jump to the position in steps', () => {
+  // The leg (body 1) falls 2 km in frame 2: its row of moves says JUMP, jumps has its steps.
+  const r = syntheticV2();
+  const q = r.frames.body_pose_q;
+  const moves = Array.from(decodeBlock(q.moves, 'moves'));
+  const fallen = [Math.round(0.4 / P_STEP), Math.round(0.1 / P_STEP), Math.round(-2000 / P_STEP)];
+  moves.splice(3 * POSE_FLOATS, 3, -32768, 0, 0);
+  q.moves = block(Int16Array, 'i16', moves, [4, POSE_FLOATS]);
+  q.jumps = [fallen];
+  const poses = parseRecording(r).frames.bodyPose;
+  const o = (2 * 2 + 1) * POSE_FLOATS;
+  assert.deepEqual(Array.from(poses.subarray(o, o + 3)), fallen.map((p) => Math.fround(p * P_STEP)));
+  q.jumps = [];
+  assert.throws(() => parseRecording(r), /'frames\.body_pose_q\.jumps' row 0 is not 3 integer steps/);
+  q.jumps = [fallen, fallen];
+  assert.throws(() => parseRecording(r), /jumps' has 2 rows, 'moves' marks 1/);
+});
+
+test('version 2: quantised blocks that disagree are rejected', () => {
+  // Both bodies move in frames 1 and 2: four rows of moves, one left out.
+  const fewer = syntheticV2();
+  const moves = decodeBlock(fewer.frames.body_pose_q.moves, 'moves');
+  assert.equal(moves.length, 4 * POSE_FLOATS);
+  fewer.frames.body_pose_q.moves = block(Int16Array, 'i16', Array.from(moves.subarray(0, 21)), [3, 7]);
+  assert.throws(() => parseRecording(fewer), /'frames\.body_pose_q\.moves' has fewer rows than bits set/);
+  const more = syntheticV2();
+  more.frames.body_pose_q.moved = block(Uint8Array, 'u8', [0, 1, 0], [3, 1]);
+  assert.throws(() => parseRecording(more), /has more rows than bits set/);
+  const steps = syntheticV2();
+  steps.frames.body_pose_q.p_step = 0;
+  assert.throws(() => parseRecording(steps), /bad steps/);
+  // A version-2 file may still carry f32 poses (the writer's fallback).
+  const f32 = synthetic();
+  f32.version = 2;
+  assert.equal(parseRecording(f32).frames.bodyPose[7], Math.fround(0.2));
+});
+
+test('reads the version-1 file of the C++ writer', () => {
+  const r = parseRecording(readFileSync(new URL('../../tests/data/recording_v1.json', import.meta.url), 'utf8'));
+  assert.equal(r.frames.count, 5);
+  assert.equal(r.frames.bodies, 2);
+  // As recording_test.cc ReadsVersion1 wrote them (float arithmetic).
+  for (let k = 0; k < 5; k++) {
+    const a = Math.fround(0.1 * k);
+    const o = k * 2 * POSE_FLOATS;
+    assert.equal(r.frames.bodyPose[o], Math.fround(0.5 + Math.fround(Math.fround(0.01) * k)));
+    assert.ok(Math.abs(r.frames.bodyPose[o + 3] - Math.cos(a)) < 1e-7);
+    assert.ok(Math.abs(r.frames.bodyPose[o + 6] - Math.sin(a)) < 1e-7);
+    assert.equal(r.frames.bodyPose[o + 7], Math.fround(0.6));
+  }
+  assert.equal(r.signals.columns.c_virt[1], 2500.5);
+  assert.ok(Number.isNaN(r.signals.columns.r_e[1]));
+  assert.equal(r.model.geoms[0].name, 'LF_foot');
+});
+
 test('decodes every block with its dtype', () => {
   const r = parseRecording(JSON.stringify(synthetic()));
   assert.equal(r.frames.count, 3);
@@ -83,8 +193,10 @@ test('bad input names the key or block', () => {
   delete noFrames.frames.p_est;
   assert.throws(() => parseRecording(noFrames), /'frames\.p_est'/);
   const version = synthetic();
-  version.version = 2;
-  assert.throws(() => parseRecording(version), /'version' value 2/);
+  version.version = 3;
+  assert.throws(() => parseRecording(version), /'version' value 3 is not a supported one \(1 to 2\)/);
+  version.version = 0;
+  assert.throws(() => parseRecording(version), /'version' value 0/);
   const shape = synthetic();
   shape.frames.t.shape = [4];
   assert.throws(() => parseRecording(shape), /block 'frames\.t' holds 3 values, shape says 4/);
@@ -157,4 +269,22 @@ test('a recording written by weaver run parses', { skip: !process.env.WEAVER_REC
   assert.ok(Math.abs(dt - 1 / r.frames.rate) < 0.02, `dt ${dt}`);
   assert.ok(bodyPoseAt(r, torsoIndex(r), r.frames.t[5]).p[2] > 0.05);
   assert.ok(footholds(r).length > 0);
+});
+
+test('the C++ writer quantises the poses the JS reader reads', { skip: !process.env.WEAVER_RECORDING }, () => {
+  const j = JSON.parse(readFileSync(process.env.WEAVER_RECORDING, 'utf8'));
+  assert.equal(j.version, VERSION);
+  assert.ok('body_pose_q' in j.frames, 'no quantised poses');
+  const r = parseRecording(j);
+  // With ground-truth odometry p_est (stored f32) is the torso's position: the quantised torso
+  // pose is within half a step of it.
+  if (!r.meta.notes.some((n) => n.includes('ground-truth body pose'))) return;
+  const { bodyPose, pEst, bodies, count } = r.frames;
+  const torso = torsoIndex(r);
+  let worst = 0;
+  for (let i = 0; i < count; i++) {
+    for (let k = 0; k < 3; k++) worst = Math.max(worst, Math.abs(bodyPose[(i * bodies + torso) * POSE_FLOATS + k] - pEst[3 * i + k]));
+  }
+  assert.ok(worst <= POSITION_TOL, `torso vs p_est: ${worst} m`);
+  assert.ok(worst > 0, 'positions not quantised?');
 });

@@ -24,6 +24,23 @@ static_assert(std::endian::native == std::endian::little,
 
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
+/// The "dtype" of a block of T (docs/recording.md "Blocks").
+template <class T>
+constexpr const char* DtypeName() {
+  if constexpr (std::is_same_v<T, float>) {
+    return "f32";
+  } else if constexpr (std::is_same_v<T, std::int32_t>) {
+    return "i32";
+  } else if constexpr (std::is_same_v<T, std::int16_t>) {
+    return "i16";
+  } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+    return "u16";
+  } else {
+    static_assert(std::is_same_v<T, std::uint8_t>, "no dtype for this type");
+    return "u8";
+  }
+}
+
 /// A typed binary block: {"dtype", "shape", "b64"} (docs/recording.md "Blocks").
 template <class T>
 json Block(const std::vector<T>& values, const std::vector<std::size_t>& shape) {
@@ -33,10 +50,7 @@ json Block(const std::vector<T>& values, const std::vector<std::size_t>& shape) 
     throw std::logic_error("recording block of " + std::to_string(values.size()) +
                            " values for shape of " + std::to_string(n));
   }
-  const char* dtype = std::is_same_v<T, float>           ? "f32"
-                      : std::is_same_v<T, std::uint16_t> ? "u16"
-                                                         : "u8";
-  return json{{"dtype", dtype},
+  return json{{"dtype", DtypeName<T>()},
               {"shape", shape},
               {"b64", EncodeBase64(values.data(), values.size() * sizeof(T))}};
 }
@@ -87,9 +101,7 @@ std::vector<T> ReadBlock(const json& j, const std::string& key, const std::strin
   const json& b = Sub(j, key, path);
   const std::string where = path + key;
   const std::string dtype = Get<std::string>(b, "dtype", where + ".");
-  const char* want = std::is_same_v<T, float>           ? "f32"
-                     : std::is_same_v<T, std::uint16_t> ? "u16"
-                                                        : "u8";
+  const char* want = DtypeName<T>();
   if (dtype != want) {
     throw std::runtime_error("recording: block '" + where + "' has dtype '" + dtype +
                              "', expected '" + want + "'");
@@ -287,7 +299,209 @@ sim::Terrain TerrainFromJson(const json& j) {
   return t;
 }
 
+/// Key path of the quantised body poses.
+constexpr const char* kPosesQ = "frames.body_pose_q.";
+/// Bytes of a frame's row of `moved` bits for `bodies` bodies.
+std::size_t MovedBytes(std::size_t bodies) { return (bodies + 7) / 8; }
+/// The position change of a row of `moves` that marks a jump: its position is the next row of
+/// `jumps` instead.
+constexpr std::int16_t kJump = std::numeric_limits<std::int16_t>::min();
+/// Largest position in steps [-] a jump holds: integers that JSON and doubles hold exactly.
+constexpr double kMaxJumpSteps = 9007199254740992.0;  // 2^53
+
+/// The body poses as `frames.body_pose_q` (docs/recording.md "Quantised body poses"): frame 0 in
+/// steps, then per frame one bit per body that moved, and for each moved body its position
+/// change in steps (or, past 32767 steps, a jump to its position in steps) and its quaternion
+/// in steps. Null when a value does not fit: not finite, a frame-0 position beyond the int32
+/// steps (107 km), a later one beyond 2^53 steps, or a quaternion component beyond 1; the
+/// caller writes f32 poses then.
+json QuantisedPosesJson(const std::vector<float>& poses, std::size_t frames, std::size_t bodies) {
+  constexpr double kMaxDelta = std::numeric_limits<std::int16_t>::max();
+  std::vector<std::int64_t> steps(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const bool position = i % kPoseFloats < 3;
+    const double v = poses[i] / (position ? kPoseStep_m : kQuatStep);
+    // A float component of a unit quaternion may exceed 1 by its rounding (1.0000001).
+    if (!(std::abs(v) <= (position ? kMaxJumpSteps : kMaxDelta + 0.49))) return nullptr;
+    steps[i] = std::llround(v);
+  }
+  const std::size_t row = bodies * kPoseFloats;
+  std::vector<std::int32_t> start(row, 0);
+  for (std::size_t k = 0; k < row && frames > 0; ++k) {
+    if (!std::in_range<std::int32_t>(steps[k])) return nullptr;
+    start[k] = static_cast<std::int32_t>(steps[k]);
+  }
+  std::vector<std::uint8_t> moved(frames * MovedBytes(bodies), 0);
+  std::vector<std::int16_t> moves;
+  json jumps = json::array();
+  for (std::size_t f = 1; f < frames; ++f) {
+    for (std::size_t b = 0; b < bodies; ++b) {
+      const std::int64_t* now = steps.data() + (f * bodies + b) * kPoseFloats;
+      const std::int64_t* before = now - row;
+      // A body at rest (a stone not touched, or come to rest) costs one bit a frame.
+      if (std::equal(now, now + kPoseFloats, before)) continue;
+      moved[f * MovedBytes(bodies) + b / 8] |= static_cast<std::uint8_t>(1u << (b % 8));
+      bool jump = false;
+      for (int k = 0; k < 3; ++k) {
+        jump = jump || std::abs(static_cast<double>(now[k] - before[k])) > kMaxDelta;
+      }
+      // Rare: a stone that fell off the course moves 1.64 m a frame after 5 s of free fall.
+      if (jump) {
+        jumps.push_back({now[0], now[1], now[2]});
+        moves.insert(moves.end(), {kJump, 0, 0});
+      } else {
+        for (int k = 0; k < 3; ++k) moves.push_back(static_cast<std::int16_t>(now[k] - before[k]));
+      }
+      for (int k = 3; k < kPoseFloats; ++k) moves.push_back(static_cast<std::int16_t>(now[k]));
+    }
+  }
+  return {{"p_step", kPoseStep_m},
+          {"q_step", kQuatStep},
+          {"start", Block(start, {bodies, std::size_t{kPoseFloats}})},
+          {"moved", Block(moved, {frames, MovedBytes(bodies)})},
+          {"moves", Block(moves, {moves.size() / kPoseFloats, std::size_t{kPoseFloats}})},
+          {"jumps", jumps}};
+}
+
+/// Reads `frames.body_pose_q` back into frames x bodies x kPoseFloats floats. `frames` is
+/// bounded by a block already read (frames.t), so the loops are too.
+std::vector<float> ReadQuantisedPoses(const json& q, std::size_t frames, std::size_t bodies) {
+  const auto step = [&q](const char* key) {
+    const double v = Get<double>(q, key, kPosesQ);
+    if (!(v > 0 && std::isfinite(v))) {
+      throw std::runtime_error(std::string("recording: key '") + kPosesQ + key +
+                               "' is not a positive number (" + q.at(key).dump() + ")");
+    }
+    return v;
+  };
+  const double p_step = step("p_step");
+  const double q_step = step("q_step");
+  const std::size_t row = bodies * kPoseFloats;
+  const auto start = ReadBlock<std::int32_t>(q, "start", kPosesQ, row);
+  const auto moved = ReadBlock<std::uint8_t>(q, "moved", kPosesQ, frames * MovedBytes(bodies));
+  const auto moves = ReadBlock<std::int16_t>(q, "moves", kPosesQ);
+  const json& jumps = Sub(q, "jumps", kPosesQ);
+  if (!jumps.is_array()) {
+    throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' is not a list");
+  }
+  std::size_t next_jump = 0;
+  // The next jump's position in steps, checked: three integers within 2^53.
+  const auto jump_to = [&](std::int64_t* p) {
+    const std::size_t row_index = next_jump++;
+    const json* j = row_index < jumps.size() ? &jumps[row_index] : nullptr;
+    const auto fits = [](const json& v) {
+      return FitsInteger<std::int64_t>(v) &&
+             std::abs(static_cast<double>(v.get<std::int64_t>())) <= kMaxJumpSteps;
+    };
+    if (!j || !j->is_array() || j->size() != 3 || !std::all_of(j->begin(), j->end(), fits)) {
+      throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' row " +
+                               std::to_string(row_index) + " is not 3 integer steps within 2^53" +
+                               (j ? " (" + j->dump().substr(0, 40) + ")" : " (missing)"));
+    }
+    for (std::size_t k = 0; k < 3; ++k) p[k] = (*j)[k].get<std::int64_t>();
+  };
+  const std::size_t move_count = moves.size() / kPoseFloats;
+  std::vector<std::int64_t> now(start.begin(), start.end());
+  std::vector<float> poses(frames * row);
+  std::size_t next = 0;
+  for (std::size_t f = 0; f < frames; ++f) {
+    for (std::size_t b = 0; f > 0 && b < bodies; ++b) {
+      if (!(moved[f * MovedBytes(bodies) + b / 8] & (1u << (b % 8)))) continue;
+      if (next >= move_count) {
+        throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
+                                 std::to_string(move_count) +
+                                 " rows, fewer than the bits set in 'moved'");
+      }
+      const std::int16_t* m = moves.data() + next++ * kPoseFloats;
+      if (m[0] == kJump) {
+        jump_to(&now[b * kPoseFloats]);
+      } else {
+        for (std::size_t k = 0; k < 3; ++k) now[b * kPoseFloats + k] += m[k];
+      }
+      for (std::size_t k = 3; k < kPoseFloats; ++k) now[b * kPoseFloats + k] = m[k];
+    }
+    for (std::size_t k = 0; k < row; ++k) {
+      const double s = k % kPoseFloats < 3 ? p_step : q_step;
+      poses[f * row + k] = static_cast<float>(s * static_cast<double>(now[k]));
+    }
+  }
+  if (next != move_count || moves.size() % kPoseFloats != 0) {
+    throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
+                             std::to_string(moves.size()) + " values, not 7 for each of the " +
+                             std::to_string(next) + " bits set in 'moved'");
+  }
+  if (next_jump != jumps.size()) {
+    throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' has " +
+                             std::to_string(jumps.size()) + " rows, 'moves' marks " +
+                             std::to_string(next_jump));
+  }
+  return poses;
+}
+
+/// A signal column: u8 or u16 with `offset` (the lowest value) when every value is a whole
+/// number of steps above the lowest and reads back to the same float (counters, flags, indices,
+/// constant parameters), f32 otherwise (NaN included).
+json SignalBlock(const std::vector<double>& column) {
+  const std::vector<float> v(column.begin(), column.end());
+  const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
+  const bool finite = std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  if (v.empty() || !finite || double{*hi_it} - *lo_it > 65535.0) return Block(v, {v.size()});
+  const double lo = *lo_it;
+  const bool whole = std::all_of(v.begin(), v.end(), [lo](float x) {
+    const double d = x - lo;
+    return d == std::floor(d) && static_cast<float>(lo + d) == x;
+  });
+  if (!whole) return Block(v, {v.size()});
+  const auto raw = [&v, lo]<class T>(T) {
+    std::vector<T> out(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) out[i] = static_cast<T>(v[i] - lo);
+    return out;
+  };
+  json b = double{*hi_it} - lo <= 255.0 ? Block(raw(std::uint8_t{}), {v.size()})
+                                        : Block(raw(std::uint16_t{}), {v.size()});
+  if (lo != 0.0) b["offset"] = lo;
+  return b;
+}
+
+/// A signal column of any version: f32, or u8 / u16 read as offset + scale * raw (both
+/// optional, 0 and 1).
+std::vector<float> ReadSignalColumn(const json& columns, const std::string& name,
+                                    std::size_t rows) {
+  const std::string path = "signals.columns.";
+  const json& b = Sub(columns, name, path);
+  const std::string where = path + name + ".";
+  const std::string dtype = Get<std::string>(b, "dtype", where);
+  if (dtype == "f32") return ReadBlock<float>(columns, name, path, rows);
+  const double offset = b.contains("offset") ? Get<double>(b, "offset", where) : 0.0;
+  const double scale = b.contains("scale") ? Get<double>(b, "scale", where) : 1.0;
+  const auto values = [&](const auto& raw) {
+    std::vector<float> out(raw.size());
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      out[i] = static_cast<float>(offset + scale * raw[i]);
+    }
+    return out;
+  };
+  if (dtype == "u8") return values(ReadBlock<std::uint8_t>(columns, name, path, rows));
+  if (dtype == "u16") return values(ReadBlock<std::uint16_t>(columns, name, path, rows));
+  throw std::runtime_error("recording: block '" + path + name + "' has dtype '" + dtype +
+                           "', expected 'f32', 'u16' or 'u8'");
+}
+
 }  // namespace
+
+int Recording::TorsoIndex() const {
+  for (int b = 0; b < bodies(); ++b) {
+    if (model.bodies[static_cast<std::size_t>(b)].name == "torso") return b;
+  }
+  return 0;
+}
+
+Vec3 Recording::body_position(int frame, int body) const {
+  const float* p = body_poses.data() + (static_cast<std::size_t>(frame) * model.bodies.size() +
+                                        static_cast<std::size_t>(body)) *
+                                           kPoseFloats;
+  return {p[0], p[1], p[2]};
+}
 
 int Recording::FrameAt(double time) const {
   const auto it = std::upper_bound(t.begin(), t.end(), static_cast<float>(time));
@@ -363,9 +577,13 @@ std::string RecordingToJson(const Recording& r, const RecordingJsonOptions& opti
   json frames = {{"rate", r.frame_rate},
                  {"count", n},
                  {"t", Block(r.t, {n})},
-                 {"body_pose", Block(r.body_poses, {n, nb, std::size_t{kPoseFloats}})},
                  {"p_est", Block(r.p_est, {n, 3})},
                  {"contacts", Block(r.contacts, {n})}};
+  if (json q = QuantisedPosesJson(r.body_poses, n, nb); !q.is_null()) {
+    frames["body_pose_q"] = std::move(q);
+  } else {
+    frames["body_pose"] = Block(r.body_poses, {n, nb, std::size_t{kPoseFloats}});
+  }
   if (options.include_qpos) {
     frames["qpos"] = Block(r.qpos, {n, static_cast<std::size_t>(r.model.nq)});
   }
@@ -380,8 +598,7 @@ std::string RecordingToJson(const Recording& r, const RecordingJsonOptions& opti
                   {"data", Block(patch_values, {r.patches.size(), 8})}};
   json columns = json::object();
   for (const std::string& name : r.signals.names()) {
-    const std::vector<double>& c = r.signals.Column(name);
-    columns[name] = Block(std::vector<float>(c.begin(), c.end()), {c.size()});
+    columns[name] = SignalBlock(r.signals.Column(name));
   }
   const json doc = {
       {"format", kRecordingFormat},
@@ -456,9 +673,10 @@ Recording RecordingFromJson(const std::string& text) {
                              "'");
   }
   const int version = Get<int>(j, "version", "");
-  if (version != kRecordingVersion) {
+  if (version < kRecordingOldestVersion || version > kRecordingVersion) {
     throw std::runtime_error("recording: key 'version' value " + std::to_string(version) +
-                             " is not the supported " + std::to_string(kRecordingVersion));
+                             " is not a supported one (" + std::to_string(kRecordingOldestVersion) +
+                             " to " + std::to_string(kRecordingVersion) + ")");
   }
   Recording r;
   r.scenario = Get<std::string>(j, "scenario", "");
@@ -477,7 +695,10 @@ Recording RecordingFromJson(const std::string& text) {
   const auto n = Get<std::size_t>(f, "count", "frames.");
   const auto nb = static_cast<std::size_t>(r.bodies());
   r.t = ReadBlock<float>(f, "t", "frames.", n);
-  r.body_poses = ReadBlock<float>(f, "body_pose", "frames.", n * nb * kPoseFloats);
+  // Version 1 has f32 poses only; version 2 quantised ones unless they did not fit.
+  r.body_poses = version >= 2 && !f.contains("body_pose")
+                     ? ReadQuantisedPoses(Sub(f, "body_pose_q", "frames."), n, nb)
+                     : ReadBlock<float>(f, "body_pose", "frames.", n * nb * kPoseFloats);
   r.p_est = ReadBlock<float>(f, "p_est", "frames.", n * 3);
   r.contacts = ReadBlock<std::uint8_t>(f, "contacts", "frames.", n);
   if (f.contains("qpos")) {
@@ -505,7 +726,7 @@ Recording RecordingFromJson(const std::string& text) {
   }
   std::vector<std::vector<float>> cols;
   for (const std::string& name : names) {
-    cols.push_back(ReadBlock<float>(Sub(s, "columns", "signals."), name, "signals.columns.", rows));
+    cols.push_back(ReadSignalColumn(Sub(s, "columns", "signals."), name, rows));
   }
   r.signals = Timeseries(names);
   std::vector<double> row(names.size());

@@ -25,9 +25,13 @@ struct ExteroceptiveResult;
 
 namespace weaver::experiments {
 
-/// Value of the "format" key and the version this code writes and reads.
+/// Value of the "format" key and the version this code writes. Version 2 stores the body poses
+/// quantised and the integer-valued signals as integers (docs/recording.md); the reader also
+/// reads version 1 (every block f32).
 inline constexpr const char* kRecordingFormat = "weaver-recording";
-inline constexpr int kRecordingVersion = 1;
+inline constexpr int kRecordingVersion = 2;
+/// The oldest version RecordingFromJson reads.
+inline constexpr int kRecordingOldestVersion = 1;
 /// Body frames per second of the recordings `weaver run` writes [Hz].
 inline constexpr double kRecordingFrameRate = 30.0;
 /// How long a recording of `weaver run` keeps its full frame rate [s]: a longer run halves the
@@ -36,6 +40,11 @@ inline constexpr double kRecordingFrameRate = 30.0;
 inline constexpr double kRecordingFullRateWindow_s = 600.0;
 /// Values per body per frame in Recording::body_poses: x, y, z [m], qw, qx, qy, qz.
 inline constexpr int kPoseFloats = 7;
+/// Position step of the quantised body poses [m]: a stored position is within half a step
+/// (25 um) of the simulated one, and a body may move 32767 steps (1.64 m) between two frames.
+inline constexpr double kPoseStep_m = 5e-5;
+/// Quaternion component step of the quantised body poses: components in [-1, 1] as int16.
+inline constexpr double kQuatStep = 1.0 / 32767.0;
 
 /// One exteroceptive patch as written into the terrain map (perception/terrain_map.h).
 struct RecordedPatch {
@@ -71,6 +80,11 @@ struct Recording {
 
   int frames() const { return static_cast<int>(t.size()); }
   int bodies() const { return static_cast<int>(model.bodies.size()); }
+  /// Index of the body named "torso" (frame B) in model.bodies, 0 if none is. Not always 0:
+  /// courses with loose stones list the stones' bodies first (web/src/recording.js torsoIndex).
+  int TorsoIndex() const;
+  /// Position in W [m] of body `body` in frame `frame` (body_poses); both must be in range.
+  Vec3 body_position(int frame, int body) const;
   /// Index of the last frame at or before time `time` [s] (0 if before the first).
   int FrameAt(double time) const;
 };
