@@ -9,6 +9,7 @@ weaver_add_module(experiments
 
 weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc recorder_test.cc campaign_test.cc recording_test.cc
+          view_command_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)
 

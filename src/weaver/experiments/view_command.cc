@@ -76,19 +76,20 @@ std::unique_ptr<sim::ChaseRenderer> MakeChaseRenderer(const Recording& recording
   return renderer;
 }
 
-/// Follows the body with a low-pass on the look-at point, so the stride's sway does not shake
-/// the picture.
+/// Follows a point (the torso) with a low-pass on the look-at point, so the stride's sway does
+/// not shake the picture.
 class ChaseFollower {
  public:
+  /// `time_constant` [s] of the low-pass; 0 looks at the point itself.
   explicit ChaseFollower(double time_constant) : tau_(time_constant) {}
-  sim::ChaseView Next(const float* qpos, double dt) {
-    const Vec3 p(qpos[0], qpos[1], qpos[2]);
+  /// The view after `dt` [s] more, the point at `p_W` [m].
+  sim::ChaseView Next(const Vec3& p_W, double dt) {
     if (!started_) {
-      lookat_ = p;
+      lookat_ = p_W;
       started_ = true;
     }
     const double a = dt / (tau_ + dt);
-    lookat_ += a * (p - lookat_);
+    lookat_ += a * (p_W - lookat_);
     sim::ChaseView view;
     view.lookat_W = lookat_;
     view.azimuth_deg = 55.0;  // looking along +x and +y: from behind the robot, on its right
@@ -104,6 +105,21 @@ class ChaseFollower {
 };
 
 }  // namespace
+
+std::vector<ChaseFrame> ChaseFrames(const Recording& recording, int stride, double max_seconds) {
+  std::vector<ChaseFrame> out;
+  if (recording.frames() == 0) return out;
+  // The torso, not qpos[0..2]: on courses with loose stones the first free joint is a stone's.
+  const int torso = recording.TorsoIndex();
+  const double dt = stride / recording.frame_rate;
+  ChaseFollower follower(kChaseTimeConstant_s);
+  for (int i = 0; i < recording.frames(); i += stride) {
+    const double t = recording.t[static_cast<std::size_t>(i)];
+    if (max_seconds > 0 && t - recording.t[0] > max_seconds) break;
+    out.push_back({i, follower.Next(recording.body_position(i, torso), dt)});
+  }
+  return out;
+}
 
 bool ViewerAvailable() { return kViewerPageChunkCount > 0; }
 
@@ -228,16 +244,12 @@ std::string WriteChaseVideo(const Recording& recording, const WeaverConfig& conf
   const std::string command = input + encode + "'" + path + "'";
   std::FILE* pipe = popen(command.c_str(), "w");
   if (!pipe) return "cannot start ffmpeg";
-  ChaseFollower follower(0.6);
   std::vector<double> qpos(static_cast<std::size_t>(recording.model.nq));
   sim::RgbImage image;
-  const double dt = 1.0 / fps;
-  for (int i = 0; i < recording.frames(); i += stride) {
-    if (max_seconds > 0 && recording.t[static_cast<std::size_t>(i)] - recording.t[0] > max_seconds)
-      break;
-    const float* q = recording.qpos.data() + static_cast<std::size_t>(i) * qpos.size();
+  for (const ChaseFrame& frame : ChaseFrames(recording, stride, max_seconds)) {
+    const float* q = recording.qpos.data() + static_cast<std::size_t>(frame.frame) * qpos.size();
     for (std::size_t k = 0; k < qpos.size(); ++k) qpos[k] = q[k];
-    if (!renderer->Render(qpos.data(), recording.model.nq, follower.Next(q, dt * stride), &image)) {
+    if (!renderer->Render(qpos.data(), recording.model.nq, frame.view, &image)) {
       pclose(pipe);
       return renderer->error();
     }
@@ -249,6 +261,17 @@ std::string WriteChaseVideo(const Recording& recording, const WeaverConfig& conf
   const int status = pclose(pipe);
   if (status != 0) return "ffmpeg failed (status " + std::to_string(status) + ") on " + path;
   return "";
+}
+
+int SegmentPictureFrame(const Recording& recording, const sim::SegmentInfo& segment) {
+  // The torso's x, not qpos[0]: on courses with loose stones that is a stone's.
+  const int torso = recording.TorsoIndex();
+  std::vector<int> over;
+  for (int i = 0; i < recording.frames(); ++i) {
+    const double x = recording.body_position(i, torso).x();
+    if (x >= segment.x_begin && x < segment.x_end) over.push_back(i);
+  }
+  return over.empty() ? -1 : over[over.size() / 2];
 }
 
 std::vector<SegmentPicture> RenderSegmentPictures(const Recording& recording,
@@ -264,19 +287,15 @@ std::vector<SegmentPicture> RenderSegmentPictures(const Recording& recording,
   sim::RgbImage image;
   const fs::path tmp =
       fs::temp_directory_path() / ("weaver_picture_" + std::to_string(::getpid()) + ".png");
+  const int torso = recording.TorsoIndex();
   for (const sim::SegmentInfo& seg : recording.terrain.segments) {
-    // The middle one of the frames with the body over the segment (not reached: no picture).
-    std::vector<int> over;
-    for (int i = 0; i < recording.frames(); ++i) {
-      const float x = recording.qpos[static_cast<std::size_t>(i) * nq];
-      if (x >= seg.x_begin && x < seg.x_end) over.push_back(i);
-    }
-    if (over.empty()) continue;
-    const int i = over[over.size() / 2];
+    const int i = SegmentPictureFrame(recording, seg);
+    if (i < 0) continue;
     const float* q = recording.qpos.data() + static_cast<std::size_t>(i) * nq;
     for (std::size_t k = 0; k < nq; ++k) qpos[k] = q[k];
     ChaseFollower still(0.0);
-    if (!renderer->Render(qpos.data(), recording.model.nq, still.Next(q, 1.0), &image)) {
+    if (!renderer->Render(qpos.data(), recording.model.nq,
+                          still.Next(recording.body_position(i, torso), 1.0), &image)) {
       *error = renderer->error();
       return pictures;
     }

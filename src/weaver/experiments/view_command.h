@@ -12,6 +12,8 @@
 #include "weaver/experiments/recording.h"
 #include "weaver/experiments/report.h"
 #include "weaver/experiments/weaver_config.h"
+#include "weaver/sim/chase_camera.h"
+#include "weaver/sim/terrain.h"
 
 namespace weaver::experiments {
 
@@ -54,6 +56,25 @@ struct ChaseRendering {
   int height = 360;
 };
 
+/// Time constant of the chase camera's low-pass on the torso position [s]: the stride's sway
+/// (about 1 Hz) does not shake the picture, the walk (0.1-0.5 m/s) stays in it.
+inline constexpr double kChaseTimeConstant_s = 0.6;
+
+/// One picture of the chase video: the recorded frame and the camera's view of it.
+struct ChaseFrame {
+  int frame = 0;  ///< index into the recording's frames
+  sim::ChaseView view;
+};
+/// The frames the chase video shows (every `stride`-th, up to `max_seconds` of run time when
+/// > 0), the camera following the body named torso (Recording::TorsoIndex) through a low-pass
+/// of kChaseTimeConstant_s.
+std::vector<ChaseFrame> ChaseFrames(const Recording& recording, int stride = 1,
+                                    double max_seconds = 0.0);
+
+/// The frame a segment's picture shows: the middle one of the frames with the torso over the
+/// segment (x in [x_begin, x_end)), -1 if the torso never was.
+int SegmentPictureFrame(const Recording& recording, const sim::SegmentInfo& segment);
+
 /// Renders the frames of `recording` (at its frame rate) and pipes them to Debian's ffmpeg,
 /// which encodes `path` (H.264 in MP4, or an animated GIF / WebP by the file's extension).
 /// `max_seconds` > 0 stops after that much run time, `speed` plays faster. Returns "" or the
@@ -63,8 +84,8 @@ std::string WriteChaseVideo(const Recording& recording, const WeaverConfig& conf
                             const ChaseRendering& size, double max_seconds = 0.0,
                             double speed = 1.0);
 
-/// A PNG picture per segment: the robot at the first frame whose body x passed the middle of
-/// the segment (segments it never reached are left out). Each entry is {segment name, PNG
+/// A PNG picture per segment: the robot at SegmentPictureFrame (segments it never reached are
+/// left out). Each entry is {segment name, PNG
 /// bytes}. Returns an empty list and sets *error when no GL context can be made.
 struct SegmentPicture {
   std::string segment;
