@@ -74,33 +74,43 @@ export function decodeQuantisedPoses(q, count, bodies) {
   if (start.length !== row || moved.length !== count * maskBytes || moves.length % POSE_FLOATS !== 0) {
     throw new Error(`recording: '${where}' blocks do not hold ${count} frames of ${bodies} bodies`);
   }
-  // Integers in doubles: sums of int16 steps on an int32 start stay exact.
-  const now = Float64Array.from(start);
+  // Positions as integer steps in doubles: sums of int16 steps on an int32 start stay exact.
+  const now = new Float64Array(bodies * 3);
   const out = new Float32Array(count * row);
-  let next = 0;
-  for (let f = 0; f < count; f++) {
-    if (f > 0) {
-      const mask = f * maskBytes;
-      for (let b = 0; b < bodies; b++) {
-        if (!(moved[mask + (b >> 3)] & (1 << (b & 7)))) continue;
-        if (next >= moves.length) throw new Error(`recording: '${where}moves' has fewer rows than bits set in 'moved'`);
-        const o = b * POSE_FLOATS;
-        if (moves[next] === JUMP) {
-          const p = jumps[nextJump];
-          if (!Array.isArray(p) || p.length !== 3 || !p.every(Number.isSafeInteger)) {
-            throw new Error(`recording: key '${where}jumps' row ${nextJump} is not 3 integer steps`);
-          }
-          nextJump++;
-          now[o] = p[0]; now[o + 1] = p[1]; now[o + 2] = p[2];
-        } else {
-          now[o] += moves[next]; now[o + 1] += moves[next + 1]; now[o + 2] += moves[next + 2];
-        }
-        now[o + 3] = moves[next + 3]; now[o + 4] = moves[next + 4]; now[o + 5] = moves[next + 5]; now[o + 6] = moves[next + 6];
-        next += POSE_FLOATS;
-      }
+  for (let b = 0; b < bodies && count > 0; b++) {
+    for (let k = 0; k < 3; k++) now[3 * b + k] = start[POSE_FLOATS * b + k];
+    for (let k = 0; k < POSE_FLOATS; k++) out[POSE_FLOATS * b + k] = (k < 3 ? pStep : qStep) * start[POSE_FLOATS * b + k];
+  }
+  // A jump (rare): the body's position in steps is the next row of `jumps`.
+  const jumpTo = (p3) => {
+    const p = jumps[nextJump];
+    if (!Array.isArray(p) || p.length !== 3 || !p.every(Number.isSafeInteger)) {
+      throw new Error(`recording: key '${where}jumps' row ${nextJump} is not 3 integer steps`);
     }
+    nextJump++;
+    now[p3] = p[0]; now[p3 + 1] = p[1]; now[p3 + 2] = p[2];
+  };
+  let next = 0;
+  for (let f = 1; f < count; f++) {
+    // Each frame starts as the one before; only the bodies that moved are written.
     const base = f * row;
-    for (let k = 0; k < row; k++) out[base + k] = (k % POSE_FLOATS < 3 ? pStep : qStep) * now[k];
+    out.copyWithin(base, base - row, base);
+    const mask = f * maskBytes;
+    for (let b = 0; b < bodies; b++) {
+      if ((moved[mask + (b >> 3)] & (1 << (b & 7))) === 0) continue;
+      if (next >= moves.length) throw new Error(`recording: '${where}moves' has fewer rows than bits set in 'moved'`);
+      const p3 = 3 * b;
+      if (moves[next] === JUMP) {
+        jumpTo(p3);
+      } else {
+        now[p3] += moves[next]; now[p3 + 1] += moves[next + 1]; now[p3 + 2] += moves[next + 2];
+      }
+      const w = base + POSE_FLOATS * b;
+      out[w] = pStep * now[p3]; out[w + 1] = pStep * now[p3 + 1]; out[w + 2] = pStep * now[p3 + 2];
+      out[w + 3] = qStep * moves[next + 3]; out[w + 4] = qStep * moves[next + 4];
+      out[w + 5] = qStep * moves[next + 5]; out[w + 6] = qStep * moves[next + 6];
+      next += POSE_FLOATS;
+    }
   }
   if (next !== moves.length) throw new Error(`recording: '${where}moves' has more rows than bits set in 'moved'`);
   if (nextJump !== jumps.length) throw new Error(`recording: key '${where}jumps' has ${jumps.length} rows, 'moves' marks ${nextJump}`);
