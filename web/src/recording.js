@@ -2,13 +2,20 @@
 // objects and typed arrays: no DOM, no three.js, so node's test runner exercises it directly.
 
 export const FORMAT = 'weaver-recording';
-export const VERSION = 1;
+/** The newest version this reader reads; it reads every version from OLDEST_VERSION on. */
+export const VERSION = 2;
+export const OLDEST_VERSION = 1;
 export const POSE_FLOATS = 7;
+/** Position change of a row of body_pose_q.moves that marks a jump (int16's lowest value). */
+const JUMP = -32768;
 
-const DTYPES = { f32: Float32Array, u16: Uint16Array, u8: Uint8Array };
+const DTYPES = { f32: Float32Array, i32: Int32Array, i16: Int16Array, u16: Uint16Array, u8: Uint8Array };
 
-/** Bytes of a base64 string (atob in browsers, Buffer in node). */
+/** Bytes of a base64 string (a fresh Uint8Array of its own buffer, or a view of node's). */
 function base64Bytes(text) {
+  // The engine's own decoder where there is one (Chromium 140+, Firefox 133+, Safari 18.2+):
+  // several times faster than atob and a byte loop, which took most of the decoding time.
+  if (typeof Uint8Array.fromBase64 === 'function') return Uint8Array.fromBase64(text);
   if (typeof atob === 'function') {
     const bin = atob(text);
     const out = new Uint8Array(bin.length);
@@ -23,14 +30,14 @@ export function decodeBlock(block, where) {
   if (!block || typeof block !== 'object') throw new Error(`recording: missing block '${where}'`);
   const Type = DTYPES[block.dtype];
   if (!Type) throw new Error(`recording: block '${where}' has unknown dtype '${block.dtype}'`);
-  const bytes = base64Bytes(block.b64 ?? '');
+  let bytes = base64Bytes(block.b64 ?? '');
   if (bytes.length % Type.BYTES_PER_ELEMENT !== 0) {
     throw new Error(`recording: block '${where}' is not a whole number of values`);
   }
-  // Copy into an aligned buffer: the decoded bytes may start at any offset.
-  const aligned = new Uint8Array(bytes.length);
-  aligned.set(bytes);
-  const values = new Type(aligned.buffer);
+  // A typed array must start at a multiple of its element size: copy the bytes if a view
+  // (node's pooled Buffer) does not.
+  if (bytes.byteOffset % Type.BYTES_PER_ELEMENT !== 0) bytes = bytes.slice();
+  const values = new Type(bytes.buffer, bytes.byteOffset, bytes.length / Type.BYTES_PER_ELEMENT);
   const expected = (block.shape ?? []).reduce((a, b) => a * b, 1);
   if (values.length !== expected) {
     throw new Error(`recording: block '${where}' holds ${values.length} values, shape says ${expected}`);
@@ -46,6 +53,81 @@ function need(obj, key, where) {
 }
 
 /**
+ * Body poses of `frames.body_pose_q` (docs/recording.md "Quantised body poses") as floats,
+ * count x bodies x 7, the same values the C++ reader gives: frame 0 from `start`, then for
+ * each bit set in `moved` (frame by frame, body by body) the next row of `moves`: position
+ * change (or JUMP: the position is the next row of `jumps`) and quaternion, in steps of
+ * p_step and q_step.
+ */
+export function decodeQuantisedPoses(q, count, bodies) {
+  const where = 'frames.body_pose_q.';
+  const pStep = need(q, 'p_step', where), qStep = need(q, 'q_step', where);
+  if (!(pStep > 0 && qStep > 0)) throw new Error(`recording: bad steps in '${where}' (${pStep}, ${qStep})`);
+  const row = bodies * POSE_FLOATS;
+  const maskBytes = (bodies + 7) >> 3;
+  const start = decodeBlock(need(q, 'start', where), `${where}start`);
+  const moved = decodeBlock(need(q, 'moved', where), `${where}moved`);
+  const moves = decodeBlock(need(q, 'moves', where), `${where}moves`);
+  const jumps = need(q, 'jumps', where);
+  if (!Array.isArray(jumps)) throw new Error(`recording: key '${where}jumps' is not a list`);
+  let nextJump = 0;
+  if (start.length !== row || moved.length !== count * maskBytes || moves.length % POSE_FLOATS !== 0) {
+    throw new Error(`recording: '${where}' blocks do not hold ${count} frames of ${bodies} bodies`);
+  }
+  // Positions as integer steps in doubles: sums of int16 steps on an int32 start stay exact.
+  const now = new Float64Array(bodies * 3);
+  const out = new Float32Array(count * row);
+  for (let b = 0; b < bodies && count > 0; b++) {
+    for (let k = 0; k < 3; k++) now[3 * b + k] = start[POSE_FLOATS * b + k];
+    for (let k = 0; k < POSE_FLOATS; k++) out[POSE_FLOATS * b + k] = (k < 3 ? pStep : qStep) * start[POSE_FLOATS * b + k];
+  }
+  // A jump (rare): the body's position in steps is the next row of `jumps`.
+  const jumpTo = (p3) => {
+    const p = jumps[nextJump];
+    if (!Array.isArray(p) || p.length !== 3 || !p.every(Number.isSafeInteger)) {
+      throw new Error(`recording: key '${where}jumps' row ${nextJump} is not 3 integer steps`);
+    }
+    nextJump++;
+    now[p3] = p[0]; now[p3 + 1] = p[1]; now[p3 + 2] = p[2];
+  };
+  let next = 0;
+  for (let f = 1; f < count; f++) {
+    // Each frame starts as the one before; only the bodies that moved are written.
+    const base = f * row;
+    out.copyWithin(base, base - row, base);
+    const mask = f * maskBytes;
+    for (let b = 0; b < bodies; b++) {
+      if ((moved[mask + (b >> 3)] & (1 << (b & 7))) === 0) continue;
+      if (next >= moves.length) throw new Error(`recording: '${where}moves' has fewer rows than bits set in 'moved'`);
+      const p3 = 3 * b;
+      if (moves[next] === JUMP) {
+        jumpTo(p3);
+      } else {
+        now[p3] += moves[next]; now[p3 + 1] += moves[next + 1]; now[p3 + 2] += moves[next + 2];
+      }
+      const w = base + POSE_FLOATS * b;
+      out[w] = pStep * now[p3]; out[w + 1] = pStep * now[p3 + 1]; out[w + 2] = pStep * now[p3 + 2];
+      out[w + 3] = qStep * moves[next + 3]; out[w + 4] = qStep * moves[next + 4];
+      out[w + 5] = qStep * moves[next + 5]; out[w + 6] = qStep * moves[next + 6];
+      next += POSE_FLOATS;
+    }
+  }
+  if (next !== moves.length) throw new Error(`recording: '${where}moves' has more rows than bits set in 'moved'`);
+  if (nextJump !== jumps.length) throw new Error(`recording: key '${where}jumps' has ${jumps.length} rows, 'moves' marks ${nextJump}`);
+  return out;
+}
+
+/** A signal column as floats: f32 as is, u8 / u16 as offset + scale * raw (default 0 and 1). */
+function signalColumn(block, where) {
+  const raw = decodeBlock(block, where);
+  if (raw instanceof Float32Array) return raw;
+  const offset = block.offset ?? 0, scale = block.scale ?? 1;
+  const out = new Float32Array(raw.length);
+  for (let i = 0; i < raw.length; i++) out[i] = offset + scale * raw[i];
+  return out;
+}
+
+/**
  * Parses a recording (JSON text or the parsed object) into
  * {meta, model, terrain, frames, patches, signals} with typed arrays.
  */
@@ -53,8 +135,8 @@ export function parseRecording(input) {
   const j = typeof input === 'string' ? JSON.parse(input) : input;
   if (need(j, 'format', '') !== FORMAT) throw new Error(`recording: key 'format' is not '${FORMAT}'`);
   const version = need(j, 'version', '');
-  if (version !== VERSION) {
-    throw new Error(`recording: key 'version' value ${version} is not the supported ${VERSION}`);
+  if (!Number.isInteger(version) || version < OLDEST_VERSION || version > VERSION) {
+    throw new Error(`recording: key 'version' value ${version} is not a supported one (${OLDEST_VERSION} to ${VERSION})`);
   }
   const model = need(j, 'model', '');
   const nbodies = need(model, 'bodies', 'model.').length;
@@ -64,7 +146,10 @@ export function parseRecording(input) {
     rate: need(f, 'rate', 'frames.'),
     count,
     t: decodeBlock(need(f, 't', 'frames.'), 'frames.t'),
-    bodyPose: decodeBlock(need(f, 'body_pose', 'frames.'), 'frames.body_pose'),
+    // Version 1: f32 only; version 2: quantised unless the writer found they did not fit.
+    bodyPose: version >= 2 && !('body_pose' in f)
+      ? decodeQuantisedPoses(need(f, 'body_pose_q', 'frames.'), count, nbodies)
+      : decodeBlock(need(f, 'body_pose', 'frames.'), 'frames.body_pose'),
     pEst: decodeBlock(need(f, 'p_est', 'frames.'), 'frames.p_est'),
     contacts: decodeBlock(need(f, 'contacts', 'frames.'), 'frames.contacts'),
     bodies: nbodies,
@@ -93,13 +178,21 @@ export function parseRecording(input) {
   const s = need(j, 'signals', '');
   const signals = { count: s.count, names: s.names, columns: {} };
   for (const name of s.names) {
-    signals.columns[name] = decodeBlock(need(s.columns, name, 'signals.columns.'), `signals.columns.${name}`);
+    signals.columns[name] = signalColumn(need(s.columns, name, 'signals.columns.'), `signals.columns.${name}`);
   }
   return {
     meta: { scenario: j.scenario, mode: j.mode, seed: j.seed, notes: j.notes ?? [], mass: j.mass,
             camera: j.camera, legs: need(j, 'legs', '') },
     model, terrain, frames, patches, signals,
   };
+}
+
+/**
+ * Index of the body named 'torso' (frame B) in model.bodies, 0 if none has that name. Not
+ * always 0: courses with loose stones list the stones' bodies first.
+ */
+export function torsoIndex(rec) {
+  return Math.max(rec.model.bodies.findIndex((b) => b.name === 'torso'), 0);
 }
 
 /** Index of the last sample of sorted `times` at or before t (0 before the first). */
