@@ -133,6 +133,151 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
           {"power_w", w}};
 }
 
+/// Per-segment statistics of one mode's finished runs, keyed by segment name.
+using ModeSegmentStats = std::map<std::string, SegmentStats>;
+
+/// Adds how many runs of `mode` were attempted, fell and failed to `set`.
+void AddRunCounts(const std::vector<RunRecord>& runs, const std::string& mode, json& set) {
+  int attempted = 0, fell = 0, failed = 0;
+  for (const auto& r : runs) {
+    if (r.mode != mode) continue;
+    ++attempted;
+    if (!r.summary || r.summary->outcome == RunOutcome::kFailed) ++failed;
+    if (r.summary && r.summary->fell()) ++fell;
+  }
+  set["attempted"] = attempted;
+  set["fell"] = fell;
+  set["failed"] = failed;
+}
+
+/// How often the aligned foot orientation was out of reach on a stance leg, over all runs.
+json AlignmentFallback(const std::vector<RunRecord>& runs, const std::string& mode) {
+  std::vector<double> fallback;
+  for (const auto& r : runs) {
+    if (r.mode == mode && r.summary && r.summary->alignment.stance_ticks > 0) {
+      fallback.push_back(r.summary->alignment.fallback_pct());
+    }
+  }
+  const MeanStd fb = ComputeMeanStd(fallback);
+  return {{"mean", Num(fb.mean)}, {"std", Num(fb.std)}, {"runs", fb.count}};
+}
+
+/// The "segments", "physics" and "crossed" blocks of one mode's set; fills `stats` with the
+/// per-segment statistics the reductions need.
+void AddSegmentBlocks(const std::vector<RunRecord>& runs, const std::string& mode,
+                      const std::vector<const RunSummary*>& finished,
+                      const std::vector<std::string>& segment_names, ModeSegmentStats& stats,
+                      json& set) {
+  json segs = json::object();
+  for (const auto& name : segment_names) {
+    const SegmentStats st = StatsOf(finished, name);
+    stats[name] = st;
+    segs[name] = {{"cot_mean", Num(st.cot.mean)},
+                  {"cot_std", Num(st.cot.std)},
+                  {"var_roll", Num(st.var_roll.mean)},
+                  {"var_pitch", Num(st.var_pitch.mean)}};
+  }
+  set["segments"] = segs;
+  json physics = json::object();
+  for (const auto& name : segment_names) physics[name] = PhysicsStats(runs, mode, name);
+  physics["total"] = PhysicsStats(runs, mode, "total");
+  set["physics"] = physics;
+  json crossed = json::object();
+  for (const auto& name : segment_names) crossed[name] = CrossedStats(runs, mode, name);
+  set["crossed"] = crossed;
+}
+
+/// The summary of one mode ("set"): CoT, velocity, run counts, per-segment blocks and the
+/// alignment fallback rate.
+json ModeSet(const std::vector<RunRecord>& runs, const std::string& mode,
+             const std::vector<std::string>& segment_names, ModeSegmentStats& stats) {
+  const auto finished = FinishedRuns(runs, mode);
+  std::vector<double> cots, velocities;
+  for (const RunSummary* s : finished) {
+    cots.push_back(s->cot_mean);
+    velocities.push_back(s->velocity_mean);
+  }
+  const MeanStd cot = ComputeMeanStd(cots);
+  json set;
+  set["cot_mean"] = Num(cot.mean);
+  set["cot_std"] = Num(cot.std);
+  // Standard error of the mean CoT (sample standard deviation / sqrt(n)).
+  set["cot_se"] =
+      Num(cot.count > 1 ? cot.std / std::sqrt(static_cast<double>(cot.count)) : std::nan(""));
+  set["velocity_mean"] = Num(ComputeMeanStd(velocities).mean);
+  set["finished"] = static_cast<int>(finished.size());
+  AddRunCounts(runs, mode, set);
+  AddSegmentBlocks(runs, mode, finished, segment_names, stats, set);
+  set["alignment_fallback_pct"] = AlignmentFallback(runs, mode);
+  return set;
+}
+
+/// Per-segment reductions of `mode` against the baseline; S by (24) computed per run against
+/// the baseline's mean variance and then averaged over runs (Appendix B: "the mean of the 15
+/// runs").
+json SegmentReductions(const std::vector<RunRecord>& runs, const std::string& mode,
+                       const std::vector<std::string>& segment_names,
+                       const ModeSegmentStats& base_stats, const ModeSegmentStats& own_stats) {
+  json segs = json::object();
+  const auto finished = FinishedRuns(runs, mode);
+  for (const auto& name : segment_names) {
+    const SegmentStats& base = base_stats.at(name);
+    const SegmentStats& own = own_stats.at(name);
+    std::vector<double> s_roll, s_pitch;
+    for (const RunSummary* s : finished) {
+      const SegmentMetrics* m = FindSegment(*s, name);
+      if (m == nullptr || !m->visited) continue;
+      s_roll.push_back(PercentReductionOfVariance(m->var_roll, base.var_roll.mean));
+      s_pitch.push_back(PercentReductionOfVariance(m->var_pitch, base.var_pitch.mean));
+    }
+    segs[name] = {{"cot_pct", Num(PercentReduction(own.cot.mean, base.cot.mean))},
+                  {"s_roll", Num(ComputeMeanStd(s_roll).mean)},
+                  {"s_pitch", Num(ComputeMeanStd(s_pitch).mean)}};
+  }
+  return segs;
+}
+
+/// A set's mean CoT, NaN where it is null.
+double CotMeanOf(const json& set) {
+  return set["cot_mean"].is_null() ? std::nan("") : set["cot_mean"].get<double>();
+}
+
+/// Reductions of every mode but the baseline against the baseline; empty without a baseline set.
+json Reductions(const std::vector<RunRecord>& runs, const std::vector<std::string>& modes,
+                const std::string& baseline, const std::vector<std::string>& segment_names,
+                const json& sets, const std::map<std::string, ModeSegmentStats>& stats) {
+  json reductions = json::object();
+  const bool have_baseline = sets.contains(baseline);
+  for (const auto& mode : modes) {
+    if (mode == baseline || !have_baseline) continue;
+    json red;
+    red["cot_pct"] = Num(PercentReduction(CotMeanOf(sets[mode]), CotMeanOf(sets[baseline])));
+    red["segments"] =
+        SegmentReductions(runs, mode, segment_names, stats.at(baseline), stats.at(mode));
+    reductions[mode] = red;
+  }
+  return reductions;
+}
+
+/// One line per run: mode, seed, folder, outcome, CoT, distance and message.
+json RunList(const std::vector<RunRecord>& runs) {
+  json list = json::array();
+  for (const auto& r : runs) {
+    json e = {{"mode", r.mode}, {"seed", r.seed}, {"dir", r.dir}};
+    if (r.summary) {
+      e["outcome"] = OutcomeName(r.summary->outcome);
+      e["cot_mean"] = Num(r.summary->cot_mean);
+      e["distance_m"] = Num(r.summary->distance_m);
+      e["message"] = r.summary->message;
+    } else {
+      e["outcome"] = "failed";
+      e["message"] = r.error;
+    }
+    list.push_back(e);
+  }
+  return list;
+}
+
 }  // namespace
 
 std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
@@ -153,112 +298,12 @@ std::string AggregateExperiment(const std::string& scenario, int runs_per_mode,
   j["modes"] = modes;
 
   json sets = json::object();
-  std::map<std::string, std::map<std::string, SegmentStats>> stats;
-  for (const auto& mode : modes) {
-    const auto finished = FinishedRuns(runs, mode);
-    std::vector<double> cots, velocities;
-    for (const RunSummary* s : finished) {
-      cots.push_back(s->cot_mean);
-      velocities.push_back(s->velocity_mean);
-    }
-    const MeanStd cot = ComputeMeanStd(cots);
-    int attempted = 0, fell = 0, failed = 0;
-    for (const auto& r : runs) {
-      if (r.mode != mode) continue;
-      ++attempted;
-      if (!r.summary || r.summary->outcome == RunOutcome::kFailed) ++failed;
-      if (r.summary && r.summary->fell()) ++fell;
-    }
-    json set;
-    set["cot_mean"] = Num(cot.mean);
-    set["cot_std"] = Num(cot.std);
-    // Standard error of the mean CoT (sample standard deviation / sqrt(n)).
-    set["cot_se"] =
-        Num(cot.count > 1 ? cot.std / std::sqrt(static_cast<double>(cot.count)) : std::nan(""));
-    set["velocity_mean"] = Num(ComputeMeanStd(velocities).mean);
-    set["finished"] = static_cast<int>(finished.size());
-    set["attempted"] = attempted;
-    set["fell"] = fell;
-    set["failed"] = failed;
-    json segs = json::object();
-    for (const auto& name : segment_names) {
-      const SegmentStats st = StatsOf(finished, name);
-      stats[mode][name] = st;
-      segs[name] = {{"cot_mean", Num(st.cot.mean)},
-                    {"cot_std", Num(st.cot.std)},
-                    {"var_roll", Num(st.var_roll.mean)},
-                    {"var_pitch", Num(st.var_pitch.mean)}};
-    }
-    set["segments"] = segs;
-    json physics = json::object();
-    for (const auto& name : segment_names) physics[name] = PhysicsStats(runs, mode, name);
-    physics["total"] = PhysicsStats(runs, mode, "total");
-    set["physics"] = physics;
-    json crossed = json::object();
-    for (const auto& name : segment_names) crossed[name] = CrossedStats(runs, mode, name);
-    set["crossed"] = crossed;
-    // How often the aligned foot orientation was out of reach on a stance leg, over all runs.
-    std::vector<double> fallback;
-    for (const auto& r : runs) {
-      if (r.mode == mode && r.summary && r.summary->alignment.stance_ticks > 0) {
-        fallback.push_back(r.summary->alignment.fallback_pct());
-      }
-    }
-    const MeanStd fb = ComputeMeanStd(fallback);
-    set["alignment_fallback_pct"] = {
-        {"mean", Num(fb.mean)}, {"std", Num(fb.std)}, {"runs", fb.count}};
-    sets[mode] = set;
-  }
+  std::map<std::string, ModeSegmentStats> stats;
+  for (const auto& mode : modes) sets[mode] = ModeSet(runs, mode, segment_names, stats[mode]);
   j["sets"] = sets;
   AddSlopeTables(runs, modes, course, &j);
-
-  // Reductions against the baseline; S by (24) computed per run against the baseline's mean
-  // variance and then averaged over runs (Appendix B: "the mean of the 15 runs").
-  json reductions = json::object();
-  const bool have_baseline = sets.contains(baseline);
-  for (const auto& mode : modes) {
-    if (mode == baseline || !have_baseline) continue;
-    json red;
-    red["cot_pct"] = Num(PercentReduction(
-        sets[mode]["cot_mean"].is_null() ? std::nan("") : sets[mode]["cot_mean"].get<double>(),
-        sets[baseline]["cot_mean"].is_null() ? std::nan("")
-                                             : sets[baseline]["cot_mean"].get<double>()));
-    json segs = json::object();
-    const auto finished = FinishedRuns(runs, mode);
-    for (const auto& name : segment_names) {
-      const SegmentStats& base = stats[baseline][name];
-      const SegmentStats& own = stats[mode][name];
-      std::vector<double> s_roll, s_pitch;
-      for (const RunSummary* s : finished) {
-        const SegmentMetrics* m = FindSegment(*s, name);
-        if (m == nullptr || !m->visited) continue;
-        s_roll.push_back(PercentReductionOfVariance(m->var_roll, base.var_roll.mean));
-        s_pitch.push_back(PercentReductionOfVariance(m->var_pitch, base.var_pitch.mean));
-      }
-      segs[name] = {{"cot_pct", Num(PercentReduction(own.cot.mean, base.cot.mean))},
-                    {"s_roll", Num(ComputeMeanStd(s_roll).mean)},
-                    {"s_pitch", Num(ComputeMeanStd(s_pitch).mean)}};
-    }
-    red["segments"] = segs;
-    reductions[mode] = red;
-  }
-  j["reductions"] = reductions;
-
-  json list = json::array();
-  for (const auto& r : runs) {
-    json e = {{"mode", r.mode}, {"seed", r.seed}, {"dir", r.dir}};
-    if (r.summary) {
-      e["outcome"] = OutcomeName(r.summary->outcome);
-      e["cot_mean"] = Num(r.summary->cot_mean);
-      e["distance_m"] = Num(r.summary->distance_m);
-      e["message"] = r.summary->message;
-    } else {
-      e["outcome"] = "failed";
-      e["message"] = r.error;
-    }
-    list.push_back(e);
-  }
-  j["run_list"] = list;
+  j["reductions"] = Reductions(runs, modes, baseline, segment_names, sets, stats);
+  j["run_list"] = RunList(runs);
   return j.dump(2) + "\n";
 }
 
