@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
 
 #include "weaver/experiments/report.h"
 #include "weaver/experiments/text_file.h"
@@ -22,100 +23,131 @@ std::string Fmt(const char* f, double x) {
   return buf;
 }
 
+/// What the runs of one fault case add up to.
+struct CaseTally {
+  int runs = 0, injected = 0, detected = 0, up = 0, finished = 0, stopped = 0, crashes = 0,
+      lost = 0;
+  /// Whether any injected fault of the case mandates a safe stop.
+  bool stop_expected = false;
+  std::set<std::string> kinds;
+  /// How often each response was taken, over every started fault.
+  std::map<std::string, int> responses;
+  /// Detection and response delays [s] of the detected faults.
+  std::vector<double> reactions;
+  std::vector<double> responded;
+  json run_list = json::array();
+};
+
+/// Adds one run's injected faults to the tally; returns whether all of them started and whether
+/// all the started ones were detected (both false where the run injected none).
+std::pair<bool, bool> TallyInjectedFaults(const RunSummary& s, CaseTally& t) {
+  bool all_started = !s.injected_faults.empty();
+  bool all_detected = !s.injected_faults.empty();
+  for (const InjectedFaultSummary& f : s.injected_faults) {
+    t.kinds.insert(f.kind);
+    t.stop_expected |= f.mandates_stop;
+    if (f.started_s < 0.0) {
+      all_started = false;
+      continue;
+    }
+    if (!f.detected) all_detected = false;
+    if (f.detected) {
+      t.reactions.push_back(f.reaction_s);
+      t.responded.push_back(f.response_s);
+    }
+    ++t.responses[f.response];
+  }
+  return {all_started, all_detected};
+}
+
+/// Adds one run of a case to the tally, and its line to the case's run list.
+void TallyRun(const CampaignEntry& e, EntryState state, const RunRecord& r, CaseTally& t) {
+  ++t.runs;
+  if (state == EntryState::kFailed) ++t.crashes;
+  if (!r.summary) {
+    ++t.lost;
+    t.run_list.push_back({{"id", e.id}, {"outcome", nullptr}, {"error", r.error}});
+    return;
+  }
+  const RunSummary& s = *r.summary;
+  const auto [all_started, all_detected] = TallyInjectedFaults(s, t);
+  t.injected += all_started ? 1 : 0;
+  t.detected += all_started && all_detected ? 1 : 0;
+  t.up += s.outcome != RunOutcome::kFell && s.outcome != RunOutcome::kFailed ? 1 : 0;
+  t.finished += s.finished() ? 1 : 0;
+  t.stopped += s.outcome == RunOutcome::kStopped ? 1 : 0;
+  t.run_list.push_back({{"id", e.id},
+                        {"outcome", OutcomeName(s.outcome)},
+                        {"message", s.message},
+                        {"distance_m", s.distance_m},
+                        {"injected_faults", json::parse(InjectedFaultsJson(s.injected_faults))}});
+}
+
+/// The response taken most often ("none" where none was); ties go to the first by name.
+std::string CommonestResponse(const std::map<std::string, int>& responses) {
+  std::string response = "none";
+  int best = 0;
+  for (const auto& [name, n] : responses) {
+    if (n > best) {
+      best = n;
+      response = name;
+    }
+  }
+  return response;
+}
+
+/// Mean and maximum of `xs` (0 and 0 where empty).
+std::pair<double, double> MeanMax(const std::vector<double>& xs) {
+  double mean = 0.0;
+  double max = 0.0;
+  for (double x : xs) {
+    mean += x / static_cast<double>(xs.size());
+    max = std::max(max, x);
+  }
+  return std::pair{mean, max};
+}
+
+/// One case's line of faults.json.
+json CaseJson(const std::string& set, const CaseTally& t) {
+  const auto [mean, max] = MeanMax(t.reactions);
+  const auto [r_mean, r_max] = MeanMax(t.responded);
+  const bool ok = t.crashes == 0 && t.lost == 0 && t.injected == t.runs &&
+                  t.detected == t.injected && t.up == t.runs &&
+                  (t.stop_expected ? t.stopped == t.runs : true);
+  std::string kind_list;
+  for (const auto& k : t.kinds) kind_list += (kind_list.empty() ? "" : "+") + k;
+  return {{"case", set},
+          {"kinds", kind_list},
+          {"runs", t.runs},
+          {"injected", t.injected},
+          {"detected", t.detected},
+          {"stayed_up", t.up},
+          {"finished", t.finished},
+          {"stopped_safely", t.stopped},
+          {"stop_mandated", t.stop_expected},
+          {"crashes", t.crashes},
+          {"lost", t.lost},
+          {"reaction_s_mean", t.reactions.empty() ? json(nullptr) : json(mean)},
+          {"reaction_s_max", t.reactions.empty() ? json(nullptr) : json(max)},
+          {"response_s_mean", t.responded.empty() ? json(nullptr) : json(r_mean)},
+          {"response_s_max", t.responded.empty() ? json(nullptr) : json(r_max)},
+          {"response", CommonestResponse(t.responses)},
+          {"as_expected", ok},
+          {"runs_detail", t.run_list}};
+}
+
 }  // namespace
 
 std::string AggregateFaults(const Campaign& campaign, const std::vector<RunRecord>& records,
                             const std::vector<EntryState>& states) {
   json cases = json::array();
   for (const std::string& set : campaign.sets) {
-    int runs = 0, injected = 0, detected = 0, up = 0, finished = 0, stopped = 0, crashes = 0,
-        lost = 0;
-    bool stop_expected = false;
-    std::set<std::string> kinds;
-    std::map<std::string, int> responses;
-    std::vector<double> reactions;
-    std::vector<double> responded;
-    json run_list = json::array();
+    CaseTally tally;
     for (std::size_t i = 0; i < campaign.entries.size(); ++i) {
-      const CampaignEntry& e = campaign.entries[i];
-      if (e.set != set) continue;
-      ++runs;
-      if (states[i] == EntryState::kFailed) ++crashes;
-      const RunRecord& r = records[i];
-      if (!r.summary) {
-        ++lost;
-        run_list.push_back({{"id", e.id}, {"outcome", nullptr}, {"error", r.error}});
-        continue;
-      }
-      const RunSummary& s = *r.summary;
-      bool all_started = !s.injected_faults.empty();
-      bool all_detected = !s.injected_faults.empty();
-      for (const InjectedFaultSummary& f : s.injected_faults) {
-        kinds.insert(f.kind);
-        stop_expected |= f.mandates_stop;
-        if (f.started_s < 0.0) {
-          all_started = false;
-          continue;
-        }
-        if (!f.detected) all_detected = false;
-        if (f.detected) {
-          reactions.push_back(f.reaction_s);
-          responded.push_back(f.response_s);
-        }
-        ++responses[f.response];
-      }
-      injected += all_started ? 1 : 0;
-      detected += all_started && all_detected ? 1 : 0;
-      up += s.outcome != RunOutcome::kFell && s.outcome != RunOutcome::kFailed ? 1 : 0;
-      finished += s.finished() ? 1 : 0;
-      stopped += s.outcome == RunOutcome::kStopped ? 1 : 0;
-      run_list.push_back({{"id", e.id},
-                          {"outcome", OutcomeName(s.outcome)},
-                          {"message", s.message},
-                          {"distance_m", s.distance_m},
-                          {"injected_faults", json::parse(InjectedFaultsJson(s.injected_faults))}});
+      if (campaign.entries[i].set != set) continue;
+      TallyRun(campaign.entries[i], states[i], records[i], tally);
     }
-    std::string response = "none";
-    int best = 0;
-    for (const auto& [name, n] : responses) {
-      if (n > best) {
-        best = n;
-        response = name;
-      }
-    }
-    const auto mean_max = [](const std::vector<double>& xs) {
-      double mean = 0.0;
-      double max = 0.0;
-      for (double x : xs) {
-        mean += x / static_cast<double>(xs.size());
-        max = std::max(max, x);
-      }
-      return std::pair{mean, max};
-    };
-    const auto [mean, max] = mean_max(reactions);
-    const auto [r_mean, r_max] = mean_max(responded);
-    const bool ok = crashes == 0 && lost == 0 && injected == runs && detected == injected &&
-                    up == runs && (stop_expected ? stopped == runs : true);
-    std::string kind_list;
-    for (const auto& k : kinds) kind_list += (kind_list.empty() ? "" : "+") + k;
-    cases.push_back({{"case", set},
-                     {"kinds", kind_list},
-                     {"runs", runs},
-                     {"injected", injected},
-                     {"detected", detected},
-                     {"stayed_up", up},
-                     {"finished", finished},
-                     {"stopped_safely", stopped},
-                     {"stop_mandated", stop_expected},
-                     {"crashes", crashes},
-                     {"lost", lost},
-                     {"reaction_s_mean", reactions.empty() ? json(nullptr) : json(mean)},
-                     {"reaction_s_max", reactions.empty() ? json(nullptr) : json(max)},
-                     {"response_s_mean", responded.empty() ? json(nullptr) : json(r_mean)},
-                     {"response_s_max", responded.empty() ? json(nullptr) : json(r_max)},
-                     {"response", response},
-                     {"as_expected", ok},
-                     {"runs_detail", run_list}});
+    cases.push_back(CaseJson(set, tally));
   }
   json j = {
       {"scenario", campaign.scenario}, {"runs_per_case", campaign.runs_per_set}, {"cases", cases}};
