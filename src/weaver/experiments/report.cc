@@ -66,11 +66,17 @@ struct Series {
   std::string dash;
 };
 
-/// A line chart along the course with optional one-sigma bands and segment boundaries.
-std::string LineChart(const std::string& title, const std::string& y_label,
-                      const std::vector<Series>& series, const std::vector<SegmentSpan>& segs,
-                      double x_end) {
-  const double W = 860, H = 260, L = 60, R = 20, T = 30, B = 40;
+/// A chart's size and margins [px] and the data ranges it maps into its plot area.
+struct PlotArea {
+  double W, H, L, R, T, B;
+  double x_lo, x_hi, y_lo, y_hi;
+  double px(double x) const { return L + (W - L - R) * (x - x_lo) / (x_hi - x_lo); }
+  double py(double y) const { return H - B - (H - T - B) * (y - y_lo) / (y_hi - y_lo); }
+};
+
+/// The top of a line chart's y axis: the largest mean (plus one sigma where banded) plus 10 %,
+/// or 1 where nothing is positive.
+double LineChartYMax(const std::vector<Series>& series) {
   double y_max = 0.0;
   for (const auto& s : series) {
     for (std::size_t i = 0; i < s.data.mean.size(); ++i) {
@@ -79,72 +85,107 @@ std::string LineChart(const std::string& title, const std::string& y_label,
       if (std::isfinite(v)) y_max = std::max(y_max, v);
     }
   }
-  y_max = y_max > 0 ? y_max * 1.1 : 1.0;
-  auto px = [&](double x) { return L + (W - L - R) * x / x_end; };
-  auto py = [&](double y) { return H - B - (H - T - B) * y / y_max; };
-  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
-                    Fmt(H, 0) + "' font-family='sans-serif' font-size='11'>";
-  svg += "<text x='" + Fmt(W / 2, 0) + "' y='16' text-anchor='middle' font-size='13'>" +
-         HtmlEscape(title) + "</text>";
+  return y_max > 0 ? y_max * 1.1 : 1.0;
+}
+
+/// A dashed line at each segment's start and its name above the plot.
+std::string SegmentMarks(const PlotArea& a, const std::vector<SegmentSpan>& segs) {
+  std::string svg;
   for (const auto& s : segs) {
-    svg += "<line x1='" + Fmt(px(s.x_begin), 1) + "' y1='" + Fmt(T, 0) + "' x2='" +
-           Fmt(px(s.x_begin), 1) + "' y2='" + Fmt(H - B, 0) +
+    svg += "<line x1='" + Fmt(a.px(s.x_begin), 1) + "' y1='" + Fmt(a.T, 0) + "' x2='" +
+           Fmt(a.px(s.x_begin), 1) + "' y2='" + Fmt(a.H - a.B, 0) +
            "' stroke='#bbb' stroke-dasharray='3,3'/>";
-    svg += "<text x='" + Fmt(px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(T - 3, 0) +
+    svg += "<text x='" + Fmt(a.px(0.5 * (s.x_begin + s.x_end)), 1) + "' y='" + Fmt(a.T - 3, 0) +
            "' text-anchor='middle' fill='#777'>" + HtmlEscape(s.name) + "</text>";
   }
-  // Axes and ticks.
+  return svg;
+}
+
+/// A line chart's axes, ticks (five on y, one per metre on x) and axis labels.
+std::string LineChartAxes(const PlotArea& a, const std::string& y_label) {
+  const double W = a.W, H = a.H, L = a.L, R = a.R, T = a.T, B = a.B, y_max = a.y_hi;
+  std::string svg;
   svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(H - B, 0) + "' x2='" + Fmt(W - R, 0) + "' y2='" +
          Fmt(H - B, 0) + "' stroke='black'/>";
   svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(T, 0) + "' x2='" + Fmt(L, 0) + "' y2='" +
          Fmt(H - B, 0) + "' stroke='black'/>";
   for (int i = 0; i <= 5; ++i) {
     const double y = y_max * i / 5;
-    svg += "<text x='" + Fmt(L - 5, 0) + "' y='" + Fmt(py(y) + 4, 1) + "' text-anchor='end'>" +
+    svg += "<text x='" + Fmt(L - 5, 0) + "' y='" + Fmt(a.py(y) + 4, 1) + "' text-anchor='end'>" +
            Fmt(y, y_max < 10 ? 2 : 0) + "</text>";
   }
-  for (double x = 0; x <= x_end + 1e-9; x += 1.0) {
-    svg += "<text x='" + Fmt(px(x), 1) + "' y='" + Fmt(H - B + 14, 0) + "' text-anchor='middle'>" +
-           Fmt(x, 0) + "</text>";
+  for (double x = 0; x <= a.x_hi + 1e-9; x += 1.0) {
+    svg += "<text x='" + Fmt(a.px(x), 1) + "' y='" + Fmt(H - B + 14, 0) +
+           "' text-anchor='middle'>" + Fmt(x, 0) + "</text>";
   }
   svg += "<text x='" + Fmt(W / 2, 0) + "' y='" + Fmt(H - 6, 0) +
          "' text-anchor='middle'>x along the course [m]</text>";
   svg += "<text x='14' y='" + Fmt(H / 2, 0) + "' transform='rotate(-90 14 " + Fmt(H / 2, 0) +
          ")' text-anchor='middle'>" + HtmlEscape(y_label) + "</text>";
+  return svg;
+}
+
+/// The one-sigma band of a series: upper edge left to right, lower edge (clamped at 0) back.
+std::string SeriesBand(const PlotArea& a, const Series& s) {
+  const auto& d = s.data;
+  std::string upper, lower;
+  for (std::size_t i = 0; i < d.x.size(); ++i) {
+    if (!std::isfinite(d.mean[i]) || !std::isfinite(d.std[i])) continue;
+    upper += Fmt(a.px(d.x[i]), 1) + "," + Fmt(a.py(d.mean[i] + d.std[i]), 1) + " ";
+  }
+  for (std::size_t k = d.x.size(); k-- > 0;) {
+    if (!std::isfinite(d.mean[k]) || !std::isfinite(d.std[k])) continue;
+    lower += Fmt(a.px(d.x[k]), 1) + "," + Fmt(a.py(std::max(0.0, d.mean[k] - d.std[k])), 1) + " ";
+  }
+  return "<polygon points='" + upper + lower + "' fill='" + s.color +
+         "' fill-opacity='0.18' stroke='none'/>";
+}
+
+/// The mean line of a series, lifting the pen over non-finite bins.
+std::string SeriesLine(const PlotArea& a, const Series& s) {
+  const auto& d = s.data;
+  std::string path;
+  bool pen_down = false;
+  for (std::size_t i = 0; i < d.x.size(); ++i) {
+    if (!std::isfinite(d.mean[i])) {
+      pen_down = false;
+      continue;
+    }
+    path += (pen_down ? "L" : "M") + Fmt(a.px(d.x[i]), 1) + "," + Fmt(a.py(d.mean[i]), 1) + " ";
+    pen_down = true;
+  }
+  return "<path d='" + path + "' fill='none' stroke='" + s.color + "' stroke-width='1.6'" +
+         (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+}
+
+/// The `index`-th legend line (top right, one row per series).
+std::string LegendEntry(const PlotArea& a, const Series& s, int index) {
+  const double lx = a.W - a.R - 190, ly = a.T + 14 + 14 * index;
+  std::string svg = "<line x1='" + Fmt(lx, 0) + "' y1='" + Fmt(ly - 4, 0) + "' x2='" +
+                    Fmt(lx + 20, 0) + "' y2='" + Fmt(ly - 4, 0) + "' stroke='" + s.color +
+                    "' stroke-width='2'" +
+                    (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+  svg +=
+      "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + HtmlEscape(s.name) + "</text>";
+  return svg;
+}
+
+/// A line chart along the course with optional one-sigma bands and segment boundaries.
+std::string LineChart(const std::string& title, const std::string& y_label,
+                      const std::vector<Series>& series, const std::vector<SegmentSpan>& segs,
+                      double x_end) {
+  const PlotArea a{860, 260, 60, 20, 30, 40, 0.0, x_end, 0.0, LineChartYMax(series)};
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(a.W, 0) + "' height='" +
+                    Fmt(a.H, 0) + "' font-family='sans-serif' font-size='11'>";
+  svg += "<text x='" + Fmt(a.W / 2, 0) + "' y='16' text-anchor='middle' font-size='13'>" +
+         HtmlEscape(title) + "</text>";
+  svg += SegmentMarks(a, segs);
+  svg += LineChartAxes(a, y_label);
   int legend = 0;
   for (const auto& s : series) {
-    const auto& d = s.data;
-    if (s.band) {
-      std::string upper, lower;
-      for (std::size_t i = 0; i < d.x.size(); ++i) {
-        if (!std::isfinite(d.mean[i]) || !std::isfinite(d.std[i])) continue;
-        upper += Fmt(px(d.x[i]), 1) + "," + Fmt(py(d.mean[i] + d.std[i]), 1) + " ";
-      }
-      for (std::size_t k = d.x.size(); k-- > 0;) {
-        if (!std::isfinite(d.mean[k]) || !std::isfinite(d.std[k])) continue;
-        lower += Fmt(px(d.x[k]), 1) + "," + Fmt(py(std::max(0.0, d.mean[k] - d.std[k])), 1) + " ";
-      }
-      svg += "<polygon points='" + upper + lower + "' fill='" + s.color +
-             "' fill-opacity='0.18' stroke='none'/>";
-    }
-    std::string path;
-    bool pen_down = false;
-    for (std::size_t i = 0; i < d.x.size(); ++i) {
-      if (!std::isfinite(d.mean[i])) {
-        pen_down = false;
-        continue;
-      }
-      path += (pen_down ? "L" : "M") + Fmt(px(d.x[i]), 1) + "," + Fmt(py(d.mean[i]), 1) + " ";
-      pen_down = true;
-    }
-    svg += "<path d='" + path + "' fill='none' stroke='" + s.color + "' stroke-width='1.6'" +
-           (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
-    const double lx = W - R - 190, ly = T + 14 + 14 * legend++;
-    svg += "<line x1='" + Fmt(lx, 0) + "' y1='" + Fmt(ly - 4, 0) + "' x2='" + Fmt(lx + 20, 0) +
-           "' y2='" + Fmt(ly - 4, 0) + "' stroke='" + s.color + "' stroke-width='2'" +
-           (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
-    svg += "<text x='" + Fmt(lx + 26, 0) + "' y='" + Fmt(ly, 0) + "'>" + HtmlEscape(s.name) +
-           "</text>";
+    if (s.band) svg += SeriesBand(a, s);
+    svg += SeriesLine(a, s);
+    svg += LegendEntry(a, s, legend++);
   }
   return svg + "</svg>";
 }
