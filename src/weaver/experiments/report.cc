@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "weaver/common/angles.h"
 #include "weaver/experiments/recording.h"  // EncodeBase64
@@ -390,13 +391,9 @@ struct PointSeries {
   std::string dash;
 };
 
-/// A small chart of point series joined by lines, x from x_lo to x_hi (may be reversed), y from
-/// 0 (or the data's minimum when it is negative) to the largest value plus its error.
-std::string Panel(const std::string& title, const std::string& x_label,
-                  const std::vector<PointSeries>& series, double x_lo, double x_hi,
-                  const std::vector<double>& x_ticks, int x_digits, double W = 280, double H = 175,
-                  bool from_zero = true) {
-  const double L = 46, R = 8, T = 20, B = 34;
+/// A panel's y range: 0 (or the data's minimum when `from_zero` is false) to the largest value
+/// plus its error, widened where flat and padded by 8 % (at the bottom only when not from zero).
+std::pair<double, double> PanelYRange(const std::vector<PointSeries>& series, bool from_zero) {
   double y_lo = from_zero ? 0.0 : kInf, y_hi = from_zero ? 0.0 : -kInf;
   for (const auto& s : series) {
     for (std::size_t i = 0; i < s.y.size(); ++i) {
@@ -411,54 +408,78 @@ std::string Panel(const std::string& title, const std::string& x_label,
   const double pad = 0.08 * (y_hi - y_lo);
   y_hi += pad;
   if (!from_zero) y_lo -= pad;
-  auto px = [&](double x) { return L + (W - L - R) * (x - x_lo) / (x_hi - x_lo); };
-  auto py = [&](double y) { return H - B - (H - T - B) * (y - y_lo) / (y_hi - y_lo); };
-  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
-                    Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
-  svg += "<text x='" + Fmt(L + (W - L - R) / 2, 0) +
-         "' y='13' text-anchor='middle' "
-         "font-size='11'>" +
-         HtmlEscape(title) + "</text>";
-  svg += "<rect x='" + Fmt(L, 0) + "' y='" + Fmt(T, 0) + "' width='" + Fmt(W - L - R, 0) +
-         "' height='" + Fmt(H - T - B, 0) + "' fill='none' stroke='#999'/>";
-  const double span = y_hi - y_lo;
+  return {y_lo, y_hi};
+}
+
+/// A panel's frame, y grid with labels, x tick labels and x axis label.
+std::string PanelAxes(const PlotArea& a, const std::string& x_label,
+                      const std::vector<double>& x_ticks, int x_digits) {
+  const double W = a.W, H = a.H, L = a.L, R = a.R, T = a.T, B = a.B;
+  std::string svg = "<rect x='" + Fmt(L, 0) + "' y='" + Fmt(T, 0) + "' width='" +
+                    Fmt(W - L - R, 0) + "' height='" + Fmt(H - T - B, 0) +
+                    "' fill='none' stroke='#999'/>";
+  const double span = a.y_hi - a.y_lo;
   const int digits = span < 0.05 ? 3 : span < 5 ? 2 : span < 50 ? 1 : 0;
   for (int i = 0; i <= 4; ++i) {
-    const double y = y_lo + span * i / 4;
-    svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(py(y), 1) + "' x2='" + Fmt(W - R, 0) +
-           "' y2='" + Fmt(py(y), 1) + "' stroke='#eee'/><text x='" + Fmt(L - 3, 0) + "' y='" +
-           Fmt(py(y) + 3, 1) + "' text-anchor='end'>" + Fmt(y, digits) + "</text>";
+    const double y = a.y_lo + span * i / 4;
+    svg += "<line x1='" + Fmt(L, 0) + "' y1='" + Fmt(a.py(y), 1) + "' x2='" + Fmt(W - R, 0) +
+           "' y2='" + Fmt(a.py(y), 1) + "' stroke='#eee'/><text x='" + Fmt(L - 3, 0) + "' y='" +
+           Fmt(a.py(y) + 3, 1) + "' text-anchor='end'>" + Fmt(y, digits) + "</text>";
   }
   for (double x : x_ticks) {
-    svg += "<text x='" + Fmt(px(x), 1) + "' y='" + Fmt(H - B + 12, 0) + "' text-anchor='middle'>" +
-           Fmt(x, x_digits) + "</text>";
+    svg += "<text x='" + Fmt(a.px(x), 1) + "' y='" + Fmt(H - B + 12, 0) +
+           "' text-anchor='middle'>" + Fmt(x, x_digits) + "</text>";
   }
   svg += "<text x='" + Fmt(L + (W - L - R) / 2, 0) + "' y='" + Fmt(H - 6, 0) +
          "' text-anchor='middle' fill='#555'>" + HtmlEscape(x_label) + "</text>";
-  for (const auto& s : series) {
-    std::string path;
-    bool pen = false;
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.y[i])) {
-        pen = false;
-        continue;
-      }
-      path += (pen ? "L" : "M") + Fmt(px(s.x[i]), 1) + "," + Fmt(py(s.y[i]), 1) + " ";
-      pen = true;
-      const double e = i < s.err.size() ? s.err[i] : kNaN;
-      if (std::isfinite(e) && e > 0.0) {
-        svg += "<line x1='" + Fmt(px(s.x[i]), 1) + "' y1='" + Fmt(py(s.y[i] - e), 1) + "' x2='" +
-               Fmt(px(s.x[i]), 1) + "' y2='" + Fmt(py(s.y[i] + e), 1) + "' stroke='" + s.color +
-               "'/>";
-      }
-      const bool open = i < s.open.size() && s.open[i];
-      svg += "<circle cx='" + Fmt(px(s.x[i]), 1) + "' cy='" + Fmt(py(s.y[i]), 1) +
-             "' r='2.6' fill='" + (open ? std::string("white") : s.color) + "' stroke='" + s.color +
+  return svg;
+}
+
+/// One point series: each point's error bar and marker, then the line joining the points (the
+/// pen lifted over non-finite values).
+std::string PanelSeries(const PlotArea& a, const PointSeries& s) {
+  std::string svg;
+  std::string path;
+  bool pen = false;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (!std::isfinite(s.y[i])) {
+      pen = false;
+      continue;
+    }
+    path += (pen ? "L" : "M") + Fmt(a.px(s.x[i]), 1) + "," + Fmt(a.py(s.y[i]), 1) + " ";
+    pen = true;
+    const double e = i < s.err.size() ? s.err[i] : kNaN;
+    if (std::isfinite(e) && e > 0.0) {
+      svg += "<line x1='" + Fmt(a.px(s.x[i]), 1) + "' y1='" + Fmt(a.py(s.y[i] - e), 1) + "' x2='" +
+             Fmt(a.px(s.x[i]), 1) + "' y2='" + Fmt(a.py(s.y[i] + e), 1) + "' stroke='" + s.color +
              "'/>";
     }
-    svg += "<path d='" + path + "' fill='none' stroke='" + s.color + "' stroke-width='1.4'" +
-           (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+    const bool open = i < s.open.size() && s.open[i];
+    svg += "<circle cx='" + Fmt(a.px(s.x[i]), 1) + "' cy='" + Fmt(a.py(s.y[i]), 1) +
+           "' r='2.6' fill='" + (open ? std::string("white") : s.color) + "' stroke='" + s.color +
+           "'/>";
   }
+  svg += "<path d='" + path + "' fill='none' stroke='" + s.color + "' stroke-width='1.4'" +
+         (s.dash.empty() ? "" : " stroke-dasharray='" + s.dash + "'") + "/>";
+  return svg;
+}
+
+/// A small chart of point series joined by lines, x from x_lo to x_hi (may be reversed), y from
+/// 0 (or the data's minimum when it is negative) to the largest value plus its error.
+std::string Panel(const std::string& title, const std::string& x_label,
+                  const std::vector<PointSeries>& series, double x_lo, double x_hi,
+                  const std::vector<double>& x_ticks, int x_digits, double W = 280, double H = 175,
+                  bool from_zero = true) {
+  const auto [y_lo, y_hi] = PanelYRange(series, from_zero);
+  const PlotArea a{W, H, 46, 8, 20, 34, x_lo, x_hi, y_lo, y_hi};
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + Fmt(W, 0) + "' height='" +
+                    Fmt(H, 0) + "' font-family='sans-serif' font-size='10'>";
+  svg += "<text x='" + Fmt(a.L + (W - a.L - a.R) / 2, 0) +
+         "' y='13' text-anchor='middle' "
+         "font-size='11'>" +
+         HtmlEscape(title) + "</text>";
+  svg += PanelAxes(a, x_label, x_ticks, x_digits);
+  for (const auto& s : series) svg += PanelSeries(a, s);
   return svg + "</svg>";
 }
 
