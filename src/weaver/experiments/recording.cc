@@ -660,14 +660,20 @@ std::string RecordingChunkJson(const Recording& r, int from_frame, int from_patc
   return chunk.dump();
 }
 
-Recording RecordingFromJson(const std::string& text) {
-  json j;
+namespace {
+
+/// Parses a recording's text, with JSON errors reported as recording errors.
+json ParseRecordingText(const std::string& text) {
   try {
-    j = json::parse(text);
+    return json::parse(text);
   } catch (const json::exception& e) {
     // parse_error, and out_of_range for a number beyond double (1e400)
     throw std::runtime_error(std::string("recording: not JSON: ") + e.what());
   }
+}
+
+/// Checks the recording's format tag and returns its version, rejecting unsupported ones.
+int RecordingVersion(const json& j) {
   if (Get<std::string>(j, "format", "") != kRecordingFormat) {
     throw std::runtime_error("recording: key 'format' is not '" + std::string(kRecordingFormat) +
                              "'");
@@ -678,19 +684,11 @@ Recording RecordingFromJson(const std::string& text) {
                              " is not a supported one (" + std::to_string(kRecordingOldestVersion) +
                              " to " + std::to_string(kRecordingVersion) + ")");
   }
-  Recording r;
-  r.scenario = Get<std::string>(j, "scenario", "");
-  r.mode = Get<std::string>(j, "mode", "");
-  r.seed = Get<int>(j, "seed", "");
-  r.notes = Get<std::vector<std::string>>(j, "notes", "");
-  r.model = ModelFromJson(Sub(j, "model", ""));
-  r.mass = Get<double>(j, "mass", "");
-  const json& cam = Sub(j, "camera", "");
-  r.camera_width = Get<int>(cam, "width", "camera.");
-  r.camera_height = Get<int>(cam, "height", "camera.");
-  r.camera_far = Get<double>(cam, "far", "camera.");
-  r.terrain = TerrainFromJson(Sub(j, "terrain", ""));
-  const json& f = Sub(j, "frames", "");
+  return version;
+}
+
+/// Reads the `frames` object into `r` (whose model is already read).
+void ReadFrames(const json& f, int version, Recording& r) {
   r.frame_rate = Get<double>(f, "rate", "frames.");
   const auto n = Get<std::size_t>(f, "count", "frames.");
   const auto nb = static_cast<std::size_t>(r.bodies());
@@ -704,7 +702,10 @@ Recording RecordingFromJson(const std::string& text) {
   if (f.contains("qpos")) {
     r.qpos = ReadBlock<float>(f, "qpos", "frames.", n * static_cast<std::size_t>(r.model.nq));
   }
-  const json& p = Sub(j, "patches", "");
+}
+
+/// Reads the `patches` object into `r.patches`.
+void ReadPatches(const json& p, Recording& r) {
   const auto np = Get<std::size_t>(p, "count", "patches.");
   const auto pv = ReadBlock<float>(p, "data", "patches.");
   // Eight values a patch, compared by division: a count of 2^61 times 8 wraps to 0.
@@ -716,7 +717,10 @@ Recording RecordingFromJson(const std::string& text) {
     const float* v = pv.data() + 8 * i;
     r.patches.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]});
   }
-  const json& s = Sub(j, "signals", "");
+}
+
+/// Reads the `signals` object back into a timeseries.
+Timeseries ReadSignals(const json& s) {
   const auto names = Get<std::vector<std::string>>(s, "names", "signals.");
   const auto rows = Get<std::size_t>(s, "count", "signals.");
   // Without columns nothing bounds the rows by the data.
@@ -728,12 +732,35 @@ Recording RecordingFromJson(const std::string& text) {
   for (const std::string& name : names) {
     cols.push_back(ReadSignalColumn(Sub(s, "columns", "signals."), name, rows));
   }
-  r.signals = Timeseries(names);
+  Timeseries signals(names);
   std::vector<double> row(names.size());
   for (std::size_t i = 0; i < rows; ++i) {
     for (std::size_t c = 0; c < names.size(); ++c) row[c] = cols[c][i];
-    r.signals.Append(row);
+    signals.Append(row);
   }
+  return signals;
+}
+
+}  // namespace
+
+Recording RecordingFromJson(const std::string& text) {
+  const json j = ParseRecordingText(text);
+  const int version = RecordingVersion(j);
+  Recording r;
+  r.scenario = Get<std::string>(j, "scenario", "");
+  r.mode = Get<std::string>(j, "mode", "");
+  r.seed = Get<int>(j, "seed", "");
+  r.notes = Get<std::vector<std::string>>(j, "notes", "");
+  r.model = ModelFromJson(Sub(j, "model", ""));
+  r.mass = Get<double>(j, "mass", "");
+  const json& cam = Sub(j, "camera", "");
+  r.camera_width = Get<int>(cam, "width", "camera.");
+  r.camera_height = Get<int>(cam, "height", "camera.");
+  r.camera_far = Get<double>(cam, "far", "camera.");
+  r.terrain = TerrainFromJson(Sub(j, "terrain", ""));
+  ReadFrames(Sub(j, "frames", ""), version, r);
+  ReadPatches(Sub(j, "patches", ""), r);
+  r.signals = ReadSignals(Sub(j, "signals", ""));
   return r;
 }
 
