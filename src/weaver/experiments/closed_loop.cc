@@ -18,22 +18,53 @@ double Micros(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
+/// Reserves the timing buffers, hooks the stage timer and starts the robot at the standing
+/// goals; returns the control period [s].
+double StartLoop(stack::RobotInterface& robot, stack::Controller& controller,
+                 const LoopOptions& options, stack::StageTimes* stages, LoopResult& result) {
+  if (options.time_ticks) result.tick_us.reserve(options.reserve_ticks);
+  if (options.time_stages) {
+    result.stage_us.reserve(options.reserve_ticks);
+    controller.set_stage_timer(stages);
+  }
+  const double dt = robot.control_period();
+  stack::JointCommands stand;
+  stand.q_goal = controller.standing_goals();
+  robot.Start(stand);
+  return dt;
+}
+
+/// Records this tick's Update time and stage times, each only while its reserved buffer has
+/// room, so that the tick never allocates.
+void RecordTickTimes(const LoopOptions& options, const stack::StageTimes& stages,
+                     Clock::time_point t0, Clock::time_point t1, LoopResult& result) {
+  if (options.time_ticks && result.tick_us.size() < result.tick_us.capacity()) {
+    result.tick_us.push_back(Micros(t0, t1));
+  }
+  if (options.time_stages && result.stage_us.size() < result.stage_us.capacity()) {
+    result.stage_us.push_back(stages);
+  }
+  std::vector<double>* window = options.tick_window;
+  if (window != nullptr && window->size() < window->capacity()) {
+    window->push_back(Micros(t0, t1));
+  }
+}
+
+/// Unhooks the stage timer and stops the robot.
+void StopLoop(stack::RobotInterface& robot, stack::Controller& controller,
+              const LoopOptions& options) {
+  if (options.time_stages) controller.set_stage_timer(nullptr);
+  robot.Stop();
+}
+
 }  // namespace
 
 LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& controller,
                          const LoopOptions& options, const TickObserver& on_tick,
                          const FrameObserver& on_frame) {
   LoopResult result;
-  if (options.time_ticks) result.tick_us.reserve(options.reserve_ticks);
   stack::StageTimes stages{};
-  if (options.time_stages) {
-    result.stage_us.reserve(options.reserve_ticks);
-    controller.set_stage_timer(&stages);
-  }
-  const double dt = robot.control_period();
-  stack::JointCommands stand;
-  stand.q_goal = controller.standing_goals();
-  robot.Start(stand);
+  const double dt = StartLoop(robot, controller, options, &stages, result);
   stack::Measurements m;
   stack::StereoFrame frame;
   while (true) {
@@ -45,16 +76,7 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
     const auto t0 = Clock::now();
     const stack::ControllerStatus status = controller.Update(m, dt);
     const auto t1 = Clock::now();
-    if (options.time_ticks && result.tick_us.size() < result.tick_us.capacity()) {
-      result.tick_us.push_back(Micros(t0, t1));
-    }
-    if (options.time_stages && result.stage_us.size() < result.stage_us.capacity()) {
-      result.stage_us.push_back(stages);
-    }
-    std::vector<double>* window = options.tick_window;
-    if (window != nullptr && window->size() < window->capacity()) {
-      window->push_back(Micros(t0, t1));
-    }
+    RecordTickTimes(options, stages, t0, t1, result);
     if (status == stack::ControllerStatus::kRejected) ++result.rejected_ticks;
     robot.Write(controller.commands());
     // The goals are out first; then a camera frame of this period, with this tick's pose, so
@@ -87,8 +109,7 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
       break;
     }
   }
-  if (options.time_stages) controller.set_stage_timer(nullptr);
-  robot.Stop();
+  StopLoop(robot, controller, options);
   return result;
 }
 
