@@ -176,6 +176,82 @@ std::vector<std::string> CommonRamps(const std::vector<RunRecord>& runs,
   return common;
 }
 
+namespace {
+
+/// The summaries of the runs of one set that left one.
+std::vector<const RunSummary*> SummariesOf(const std::vector<RunRecord>& runs,
+                                           const std::string& set) {
+  std::vector<const RunSummary*> own;
+  for (const RunRecord& r : runs) {
+    if (r.mode == set && r.summary) own.push_back(&*r.summary);
+  }
+  return own;
+}
+
+/// The highest ramp [deg] each run crossed: mean, std, min, max and the per-run list.
+json HighestSlopeJson(const std::vector<double>& highest) {
+  const MeanStd h = ComputeMeanStd(highest);
+  return {{"mean", Num(h.mean)},
+          {"std", Num(h.std)},
+          {"min", Num(highest.empty() ? kNaN : *std::min_element(highest.begin(), highest.end()))},
+          {"max", Num(highest.empty() ? kNaN : *std::max_element(highest.begin(), highest.end()))},
+          {"per_run", highest}};
+}
+
+/// One row of a set's by_segment table: the figures of every run that crossed any of `names`.
+json GroupRow(const std::vector<const RunSummary*>& own, const std::string& name,
+              const std::string& profile, double angle, const std::vector<std::string>& names) {
+  std::vector<SlopeFigures> figures;
+  for (const RunSummary* s : own) {
+    const SlopeFigures f = CombineSegments(*s, names);
+    if (f.segments > 0) figures.push_back(f);
+  }
+  json row = FiguresJson(figures);
+  row["name"] = name;
+  row["profile"] = profile;
+  row["angle_deg"] = angle;
+  return row;
+}
+
+/// Per ramp (and the level segments together, the 0 deg point): every run that crossed it.
+json BySegment(const std::vector<const RunSummary*>& own, const std::vector<SlopeSegment>& course,
+               const std::vector<std::string>& level) {
+  json by_segment = json::array();
+  if (!level.empty()) by_segment.push_back(GroupRow(own, "level", "level", 0.0, level));
+  for (const SlopeSegment& seg : course) {
+    if (seg.is_ramp()) {
+      by_segment.push_back(GroupRow(own, seg.name, seg.profile, seg.angle_deg, {seg.name}));
+    }
+  }
+  return by_segment;
+}
+
+/// One set's slope table: run counts, the highest ramp crossed, the figures over the ramps every
+/// run crossed (`common`) and per ramp.
+json SetSlopeTable(const std::vector<const RunSummary*>& own,
+                   const std::vector<SlopeSegment>& course, const std::vector<std::string>& common,
+                   const std::vector<std::string>& level) {
+  json t;
+  std::vector<double> highest;
+  int finished = 0, fell = 0;
+  std::vector<SlopeFigures> over_common;
+  for (const RunSummary* s : own) {
+    highest.push_back(HighestSlopeCrossed(*s, course));
+    finished += s->finished() ? 1 : 0;
+    fell += s->fell() ? 1 : 0;
+    if (!common.empty()) over_common.push_back(CombineSegments(*s, common));
+  }
+  t["runs"] = static_cast<int>(own.size());
+  t["finished"] = finished;
+  t["fell"] = fell;
+  t["highest_slope_deg"] = HighestSlopeJson(highest);
+  t["common"] = common.empty() ? json(nullptr) : FiguresJson(over_common);
+  t["by_segment"] = BySegment(own, course, level);
+  return t;
+}
+
+}  // namespace
+
 void AddSlopeTables(const std::vector<RunRecord>& runs, const std::vector<std::string>& sets,
                     const std::vector<SlopeSegment>& course, json* experiment) {
   if (std::none_of(course.begin(), course.end(),
@@ -191,54 +267,9 @@ void AddSlopeTables(const std::vector<RunRecord>& runs, const std::vector<std::s
         {{"name", seg.name}, {"profile", seg.profile}, {"angle_deg", seg.angle_deg}});
   }
   (*experiment)["slopes"] = {{"segments", segments}, {"common_ramps", common}};
-
   for (const std::string& set : sets) {
-    std::vector<const RunSummary*> own;
-    for (const RunRecord& r : runs) {
-      if (r.mode == set && r.summary) own.push_back(&*r.summary);
-    }
-    json t;
-    std::vector<double> highest;
-    int finished = 0, fell = 0;
-    std::vector<SlopeFigures> over_common;
-    for (const RunSummary* s : own) {
-      highest.push_back(HighestSlopeCrossed(*s, course));
-      finished += s->finished() ? 1 : 0;
-      fell += s->fell() ? 1 : 0;
-      if (!common.empty()) over_common.push_back(CombineSegments(*s, common));
-    }
-    const MeanStd h = ComputeMeanStd(highest);
-    t["runs"] = static_cast<int>(own.size());
-    t["finished"] = finished;
-    t["fell"] = fell;
-    t["highest_slope_deg"] = {
-        {"mean", Num(h.mean)},
-        {"std", Num(h.std)},
-        {"min", Num(highest.empty() ? kNaN : *std::min_element(highest.begin(), highest.end()))},
-        {"max", Num(highest.empty() ? kNaN : *std::max_element(highest.begin(), highest.end()))},
-        {"per_run", highest}};
-    t["common"] = common.empty() ? json(nullptr) : FiguresJson(over_common);
-    // Per ramp (and the level segments together, the 0 deg point): every run that crossed it.
-    json by_segment = json::array();
-    auto add_group = [&](const std::string& name, const std::string& profile, double angle,
-                         const std::vector<std::string>& names) {
-      std::vector<SlopeFigures> figures;
-      for (const RunSummary* s : own) {
-        const SlopeFigures f = CombineSegments(*s, names);
-        if (f.segments > 0) figures.push_back(f);
-      }
-      json row = FiguresJson(figures);
-      row["name"] = name;
-      row["profile"] = profile;
-      row["angle_deg"] = angle;
-      by_segment.push_back(row);
-    };
-    if (!level.empty()) add_group("level", "level", 0.0, level);
-    for (const SlopeSegment& seg : course) {
-      if (seg.is_ramp()) add_group(seg.name, seg.profile, seg.angle_deg, {seg.name});
-    }
-    t["by_segment"] = by_segment;
-    (*experiment)["sets"][set]["slopes"] = t;
+    (*experiment)["sets"][set]["slopes"] =
+        SetSlopeTable(SummariesOf(runs, set), course, common, level);
   }
 }
 
