@@ -363,19 +363,79 @@ json QuantisedPosesJson(const std::vector<float>& poses, std::size_t frames, std
           {"jumps", jumps}};
 }
 
+/// The quantisation step under `key` of `frames.body_pose_q`, checked positive and finite.
+double PositiveStep(const json& q, const char* key) {
+  const double v = Get<double>(q, key, kPosesQ);
+  if (!(v > 0 && std::isfinite(v))) {
+    throw std::runtime_error(std::string("recording: key '") + kPosesQ + key +
+                             "' is not a positive number (" + q.at(key).dump() + ")");
+  }
+  return v;
+}
+
+/// Row `row_index` of the jumps list into p[0..2], checked: three integers within 2^53.
+void ReadJump(const json& jumps, std::size_t row_index, std::int64_t* p) {
+  const json* j = row_index < jumps.size() ? &jumps[row_index] : nullptr;
+  const auto fits = [](const json& v) {
+    return FitsInteger<std::int64_t>(v) &&
+           std::abs(static_cast<double>(v.get<std::int64_t>())) <= kMaxJumpSteps;
+  };
+  if (!j || !j->is_array() || j->size() != 3 || !std::all_of(j->begin(), j->end(), fits)) {
+    throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' row " +
+                             std::to_string(row_index) + " is not 3 integer steps within 2^53" +
+                             (j ? " (" + j->dump().substr(0, 40) + ")" : " (missing)"));
+  }
+  for (std::size_t k = 0; k < 3; ++k) p[k] = (*j)[k].get<std::int64_t>();
+}
+
+/// Where reading the moves and jumps back has got to.
+struct MoveCursor {
+  std::size_t next = 0;       ///< next row of `moves`
+  std::size_t next_jump = 0;  ///< next row of `jumps`
+};
+
+/// Advances `now` (bodies x kPoseFloats steps) to frame `f` (> 0): each body whose bit is set in
+/// `moved` takes the next row of `moves`, a position step or a jump, and its new quaternion.
+void ApplyFrameMoves(std::size_t f, std::size_t bodies, const std::vector<std::uint8_t>& moved,
+                     const std::vector<std::int16_t>& moves, const json& jumps, MoveCursor& at,
+                     std::vector<std::int64_t>& now) {
+  const std::size_t move_count = moves.size() / kPoseFloats;
+  for (std::size_t b = 0; b < bodies; ++b) {
+    if (!(moved[f * MovedBytes(bodies) + b / 8] & (1u << (b % 8)))) continue;
+    if (at.next >= move_count) {
+      throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
+                               std::to_string(move_count) +
+                               " rows, fewer than the bits set in 'moved'");
+    }
+    const std::int16_t* m = moves.data() + at.next++ * kPoseFloats;
+    if (m[0] == kJump) {
+      ReadJump(jumps, at.next_jump++, &now[b * kPoseFloats]);
+    } else {
+      for (std::size_t k = 0; k < 3; ++k) now[b * kPoseFloats + k] += m[k];
+    }
+    for (std::size_t k = 3; k < kPoseFloats; ++k) now[b * kPoseFloats + k] = m[k];
+  }
+}
+
+/// Checks that every row of `moves` and `jumps` was used, and `moves` holds whole rows.
+void CheckAllMovesRead(std::size_t moves_size, std::size_t jumps_size, const MoveCursor& at) {
+  if (at.next != moves_size / kPoseFloats || moves_size % kPoseFloats != 0) {
+    throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
+                             std::to_string(moves_size) + " values, not 7 for each of the " +
+                             std::to_string(at.next) + " bits set in 'moved'");
+  }
+  if (at.next_jump != jumps_size) {
+    throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' has " +
+                             std::to_string(jumps_size) + " rows, 'moves' marks " +
+                             std::to_string(at.next_jump));
+  }
+}
+
 /// Reads `frames.body_pose_q` back into frames x bodies x kPoseFloats floats. `frames` is
 /// bounded by a block already read (frames.t), so the loops are too.
 std::vector<float> ReadQuantisedPoses(const json& q, std::size_t frames, std::size_t bodies) {
-  const auto step = [&q](const char* key) {
-    const double v = Get<double>(q, key, kPosesQ);
-    if (!(v > 0 && std::isfinite(v))) {
-      throw std::runtime_error(std::string("recording: key '") + kPosesQ + key +
-                               "' is not a positive number (" + q.at(key).dump() + ")");
-    }
-    return v;
-  };
-  const double p_step = step("p_step");
-  const double q_step = step("q_step");
+  const double p_step = PositiveStep(q, "p_step");
+  const double q_step = PositiveStep(q, "q_step");
   const std::size_t row = bodies * kPoseFloats;
   const auto start = ReadBlock<std::int32_t>(q, "start", kPosesQ, row);
   const auto moved = ReadBlock<std::uint8_t>(q, "moved", kPosesQ, frames * MovedBytes(bodies));
@@ -384,57 +444,17 @@ std::vector<float> ReadQuantisedPoses(const json& q, std::size_t frames, std::si
   if (!jumps.is_array()) {
     throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' is not a list");
   }
-  std::size_t next_jump = 0;
-  // The next jump's position in steps, checked: three integers within 2^53.
-  const auto jump_to = [&](std::int64_t* p) {
-    const std::size_t row_index = next_jump++;
-    const json* j = row_index < jumps.size() ? &jumps[row_index] : nullptr;
-    const auto fits = [](const json& v) {
-      return FitsInteger<std::int64_t>(v) &&
-             std::abs(static_cast<double>(v.get<std::int64_t>())) <= kMaxJumpSteps;
-    };
-    if (!j || !j->is_array() || j->size() != 3 || !std::all_of(j->begin(), j->end(), fits)) {
-      throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' row " +
-                               std::to_string(row_index) + " is not 3 integer steps within 2^53" +
-                               (j ? " (" + j->dump().substr(0, 40) + ")" : " (missing)"));
-    }
-    for (std::size_t k = 0; k < 3; ++k) p[k] = (*j)[k].get<std::int64_t>();
-  };
-  const std::size_t move_count = moves.size() / kPoseFloats;
+  MoveCursor at;
   std::vector<std::int64_t> now(start.begin(), start.end());
   std::vector<float> poses(frames * row);
-  std::size_t next = 0;
   for (std::size_t f = 0; f < frames; ++f) {
-    for (std::size_t b = 0; f > 0 && b < bodies; ++b) {
-      if (!(moved[f * MovedBytes(bodies) + b / 8] & (1u << (b % 8)))) continue;
-      if (next >= move_count) {
-        throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
-                                 std::to_string(move_count) +
-                                 " rows, fewer than the bits set in 'moved'");
-      }
-      const std::int16_t* m = moves.data() + next++ * kPoseFloats;
-      if (m[0] == kJump) {
-        jump_to(&now[b * kPoseFloats]);
-      } else {
-        for (std::size_t k = 0; k < 3; ++k) now[b * kPoseFloats + k] += m[k];
-      }
-      for (std::size_t k = 3; k < kPoseFloats; ++k) now[b * kPoseFloats + k] = m[k];
-    }
+    if (f > 0) ApplyFrameMoves(f, bodies, moved, moves, jumps, at, now);
     for (std::size_t k = 0; k < row; ++k) {
       const double s = k % kPoseFloats < 3 ? p_step : q_step;
       poses[f * row + k] = static_cast<float>(s * static_cast<double>(now[k]));
     }
   }
-  if (next != move_count || moves.size() % kPoseFloats != 0) {
-    throw std::runtime_error("recording: block 'frames.body_pose_q.moves' holds " +
-                             std::to_string(moves.size()) + " values, not 7 for each of the " +
-                             std::to_string(next) + " bits set in 'moved'");
-  }
-  if (next_jump != jumps.size()) {
-    throw std::runtime_error(std::string("recording: key '") + kPosesQ + "jumps' has " +
-                             std::to_string(jumps.size()) + " rows, 'moves' marks " +
-                             std::to_string(next_jump));
-  }
+  CheckAllMovesRead(moves.size(), jumps.size(), at);
   return poses;
 }
 
