@@ -1,6 +1,6 @@
 include(${PROJECT_SOURCE_DIR}/web/viewer.cmake)  # viewer page (issue 15)
 weaver_add_module(experiments
-  SOURCES metrics.cc run_summary.cc fault_summary.cc fault_table.cc aggregate.cc timeseries.cc report.cc run.cc commands.cc
+  SOURCES metrics.cc run_summary.cc fault_summary.cc fault_table.cc aggregate.cc timeseries.cc report.cc slope_report.cc run.cc commands.cc
           estimated_run_log.cc
           terrain_command.cc bench.cc closed_loop.cc recorder.cc campaign.cc campaign_backends.cc text_file.cc
           recording.cc view_command.cc live_view.cc ellipsoid_analysis.cc slope_table.cc
