@@ -276,6 +276,7 @@ sim:  # MuJoCo simulation of the robot, sensors and power
     solver_iterations: 50                 # Newton solver iterations
     solver_tolerance: 1e-08               # Newton solver tolerance
     noslip_iterations: 0                  # MuJoCo no-slip post-solver iterations (removes contact creep)
+    friction_cone: elliptic               # elliptic (Coulomb's cone) or pyramidal (mu / sqrt 2 on its diagonals, faster) (elliptic|pyramidal)
     foot_friction: 1.0                    # foot friction where no terrain segment sets one
     max_contacts: 600                     # contact list size (nconmax)
     max_constraint_rows: 2400             # constraint rows (njmax)

@@ -152,9 +152,9 @@ std::string BuildWorldMjcf(const model::RobotModel& robot, const SimConfig& conf
   Add(xml, "<mujoco model=\"weaver\">\n<compiler angle=\"radian\" inertiafromgeom=\"true\"/>\n");
   Add(xml,
       "<option timestep=\"%.9g\" gravity=\"0 0 %.9g\" integrator=\"Euler\" solver=\"Newton\" "
-      "cone=\"pyramidal\" iterations=\"%d\" tolerance=\"%.9g\" noslip_iterations=\"%d\"/>\n",
-      phys.timestep, -kGravity, phys.solver_iterations, phys.solver_tolerance,
-      phys.noslip_iterations);
+      "cone=\"%s\" iterations=\"%d\" tolerance=\"%.9g\" noslip_iterations=\"%d\"/>\n",
+      phys.timestep, -kGravity, kFrictionConeNames[static_cast<std::size_t>(phys.friction_cone)],
+      phys.solver_iterations, phys.solver_tolerance, phys.noslip_iterations);
   Add(xml, "<size nconmax=\"%d\" njmax=\"%d\"/>\n", phys.max_contacts, phys.max_constraint_rows);
   Add(xml, "<visual><global offwidth=\"%d\" offheight=\"%d\"/></visual>\n", camera.width,
       camera.height);

@@ -187,6 +187,56 @@ TEST_F(MjcfTest, NoSlipIterationsReachTheModel) {
   EXPECT_EQ(on->opt.noslip_iterations, 10);
 }
 
+// sim.physics.friction_cone reaches MuJoCo's option (elliptic by default).
+TEST_F(MjcfTest, FrictionConeReachesTheModel) {
+  ModelPtr elliptic = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(elliptic, nullptr);
+  EXPECT_EQ(elliptic->opt.cone, mjCONE_ELLIPTIC);
+  config_.physics.friction_cone = FrictionCone::kPyramidal;
+  ModelPtr pyramidal = Load(BuildWorldMjcf(robot_, config_, terrain_, camera_, false));
+  ASSERT_NE(pyramidal, nullptr);
+  EXPECT_EQ(pyramidal->opt.cone, mjCONE_PYRAMIDAL);
+}
+
+// Why the cone is elliptic: a block with mu = 0.8 on a 33 deg incline (tan 33 deg = 0.65,
+// inside mu) stays put whichever way the incline faces with Coulomb's cone, but MuJoCo's
+// pyramid allows only mu / sqrt(2) = 0.57 along the diagonals of the contact frame, so for
+// some headings the block slides.
+double SlideOnIncline(const char* cone, double heading) {
+  const double slope = DegToRad(33.0);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(heading, Vec3::UnitZ()) *
+                             Eigen::AngleAxisd(slope, Vec3::UnitY()));
+  char xml[1024];
+  std::snprintf(xml, sizeof(xml),
+                "<mujoco><option timestep=\"0.002\" cone=\"%s\" solver=\"Newton\"/>"
+                "<worldbody><geom type=\"plane\" size=\"5 5 0.1\" quat=\"%.9g %.9g %.9g "
+                "%.9g\" friction=\"0.8 0.005 0.0001\"/><body pos=\"0 0 0.06\" quat=\"%.9g "
+                "%.9g %.9g %.9g\"><freejoint/><geom type=\"box\" size=\"0.05 0.05 0.05\" "
+                "mass=\"1\" friction=\"0.8 0.005 0.0001\"/></body></worldbody></mujoco>",
+                cone, q.w(), q.x(), q.y(), q.z(), q.w(), q.x(), q.y(), q.z());
+  ModelPtr m = Load(xml);
+  if (m == nullptr) return -1.0;
+  mjData* d = mj_makeData(m.get());
+  for (int i = 0; i < 250; ++i) mj_step(m.get(), d);  // settle 0.5 s
+  const Vec3 p0(d->qpos[0], d->qpos[1], d->qpos[2]);
+  for (int i = 0; i < 500; ++i) mj_step(m.get(), d);  // then 1 s
+  const double slid = (Vec3(d->qpos[0], d->qpos[1], d->qpos[2]) - p0).norm();
+  mj_deleteData(d);
+  return slid;
+}
+
+TEST(FrictionConeTest, OnlyThePyramidLetsABlockSlideInsideCoulombsCone) {
+  double worst_elliptic = 0.0;
+  double worst_pyramidal = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const double heading = k * kPi / 16.0;  // 0 .. 78.75 deg: the pyramid's edges and diagonals
+    worst_elliptic = std::max(worst_elliptic, SlideOnIncline("elliptic", heading));
+    worst_pyramidal = std::max(worst_pyramidal, SlideOnIncline("pyramidal", heading));
+  }
+  EXPECT_LT(worst_elliptic, 0.005);   // [m] in 1 s: soft-contact creep at most
+  EXPECT_GT(worst_pyramidal, 0.05);   // [m] in 1 s: sliding
+}
+
 TEST_F(MjcfTest, RejectsAnEmptyHeightfield) {
   Terrain empty;
   EXPECT_THROW(BuildWorldMjcf(robot_, config_, empty, camera_, false), std::invalid_argument);

@@ -10,8 +10,20 @@
 
 namespace weaver::sim {
 
-/// MuJoCo physics settings (../shared/notes/simulation.md: Euler, pyramidal cone and the
-/// Newton solver give the best throughput with a stable stance).
+/// MuJoCo's friction cone (option "cone").
+enum class FrictionCone {
+  /// Coulomb's cone itself, |f_t| <= mu f_n in every tangent direction.
+  kElliptic = 0,
+  /// MuJoCo's pyramid with edges n +- mu t1, n +- mu t2: |f_t1| + |f_t2| <= mu f_n, which
+  /// allows only mu / sqrt(2) along the diagonals of the contact frame. About 30 % faster
+  /// (../shared/notes/simulation.md).
+  kPyramidal = 1,
+};
+/// Names of FrictionCone in config files (index = enumerator).
+inline constexpr std::array<const char*, 2> kFrictionConeNames = {"elliptic", "pyramidal"};
+
+/// MuJoCo physics settings (../shared/notes/simulation.md: Euler and the Newton solver give the
+/// best throughput with a stable stance).
 struct PhysicsConfig {
   double timestep = 0.002;         ///< physics step [s]
   double control_rate = 100.0;     ///< controller tick; servo goals held between ticks [Hz]
@@ -22,6 +34,11 @@ struct PhysicsConfig {
   /// that creep (MuJoCo documentation, "noslip_iterations"). Off by default: every published
   /// result was measured without it (docs/results.md, issue 12).
   int noslip_iterations = 0;
+  /// The friction cone. Elliptic by default: the pyramid's mu / sqrt(2) on the diagonals is
+  /// 0.57 for concrete's 0.8 (scenario.cc), below the tan 30 deg = 0.58 a foot needs to stand on
+  /// the 30 deg ramp, so with it the slopes course measured the cone, not the robot (issue 12).
+  /// Campaigns before 2026-12-17 ran on the pyramid (docs/results.md says which).
+  FrictionCone friction_cone = FrictionCone::kElliptic;
   double foot_friction = 1.0;      ///< rubber foot sliding friction where no segment sets one [-]
   int max_contacts = 600;          ///< MuJoCo nconmax; a full list is a warning and fails the run
   int max_constraint_rows = 2400;  ///< MuJoCo njmax; mjData holds 12 njmax^2 bytes
@@ -38,6 +55,8 @@ struct PhysicsConfig {
     v.Field("solver_tolerance", solver_tolerance, {"-", {0.0, 1e-2}, "Newton solver tolerance"});
     v.Field("noslip_iterations", noslip_iterations,
             {"-", {0, 1000}, "MuJoCo no-slip post-solver iterations (removes contact creep)"});
+    v.Enum("friction_cone", friction_cone, kFrictionConeNames,
+           "elliptic (Coulomb's cone) or pyramidal (mu / sqrt 2 on its diagonals, faster)");
     v.Field("foot_friction", foot_friction,
             {"-", {0.0, 5.0}, "foot friction where no terrain segment sets one"});
     v.Field("max_contacts", max_contacts, {"-", {10, 100000}, "contact list size (nconmax)"});
