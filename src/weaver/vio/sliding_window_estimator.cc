@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 #include <utility>
 
 #include "weaver/vio/so3.h"
@@ -256,21 +257,47 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  // Ceres orders the blocks of an elimination group by their addresses, and the keyframes
+  // (deque) and landmarks (hash-map nodes) lie wherever the heap put them. The solve therefore
+  // works on copies in one contiguous array, keyframes first, then the landmarks in the map's
+  // order: the same blocks in the same order, so the same result, in every run.
+  const std::size_t kf_size = kPoseSize + kSpeedBiasSize;
+  solve_params_.assign(keyframes_.size() * kf_size + 3 * landmarks_.size(), 0.0);
+  double* next = solve_params_.data();
   for (Keyframe& kf : keyframes_) {
-    problem.AddParameterBlock(kf.pose.data(), kPoseSize, &pose_manifold_);
-    problem.AddParameterBlock(kf.speed_bias.data(), kSpeedBiasSize);
-    ordering->AddElementToGroup(kf.pose.data(), 1);
-    ordering->AddElementToGroup(kf.speed_bias.data(), 1);
-    if (kf.leg)
-      problem.AddResidualBlock(kf.leg.get(), nullptr, kf.pose.data(), kf.speed_bias.data());
+    double* pose = next;
+    double* speed_bias = next + kPoseSize;
+    next += kf_size;
+    std::copy(kf.pose.begin(), kf.pose.end(), pose);
+    std::copy(kf.speed_bias.begin(), kf.speed_bias.end(), speed_bias);
+    problem.AddParameterBlock(pose, kPoseSize, &pose_manifold_);
+    problem.AddParameterBlock(speed_bias, kSpeedBiasSize);
+    ordering->AddElementToGroup(pose, 1);
+    ordering->AddElementToGroup(speed_bias, 1);
+    if (kf.leg) problem.AddResidualBlock(kf.leg.get(), nullptr, pose, speed_bias);
   }
-  if (prior_.factor) problem.AddResidualBlock(prior_.factor.get(), nullptr, prior_.blocks);
+  // Where keyframe k's copies are.
+  const auto pose_copy = [&](std::size_t k) { return solve_params_.data() + k * kf_size; };
+  const auto speed_bias_copy = [&](std::size_t k) { return pose_copy(k) + kPoseSize; };
+  if (prior_.factor) {
+    std::vector<double*> blocks;
+    for (double* b : prior_.blocks) {
+      for (std::size_t k = 0; k < keyframes_.size(); ++k) {
+        if (b == keyframes_[k].pose.data()) blocks.push_back(pose_copy(k));
+        if (b == keyframes_[k].speed_bias.data()) blocks.push_back(speed_bias_copy(k));
+      }
+    }
+    if (blocks.size() == prior_.blocks.size()) {
+      problem.AddResidualBlock(prior_.factor.get(), nullptr, blocks);
+    }
+  }
   for (std::size_t k = 1; k < keyframes_.size(); ++k) {
-    Keyframe& a = keyframes_[k - 1];
-    Keyframe& b = keyframes_[k];
-    problem.AddResidualBlock(b.imu.get(), nullptr, a.pose.data(), a.speed_bias.data(),
-                             b.pose.data(), b.speed_bias.data());
+    problem.AddResidualBlock(keyframes_[k].imu.get(), nullptr, pose_copy(k - 1),
+                             speed_bias_copy(k - 1), pose_copy(k), speed_bias_copy(k));
   }
+  std::unordered_map<std::int64_t, std::size_t> keyframe_index;
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) keyframe_index[keyframes_[k].seq] = k;
+  std::vector<std::pair<Landmark*, double*>> points;
   int num_landmarks = 0, num_observations = 0;
   for (auto& [id, lm] : landmarks_) {
     // A point behind a camera cannot start a solve: such observations are dropped here.
@@ -280,11 +307,15 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
     }
     if (!LandmarkActive(lm)) continue;
     ++num_landmarks;
-    ordering->AddElementToGroup(lm.p_W.data(), 0);
+    double* p_W = next;
+    next += 3;
+    std::copy(lm.p_W.begin(), lm.p_W.end(), p_W);
+    points.emplace_back(&lm, p_W);
+    ordering->AddElementToGroup(p_W, 0);
     for (Observation& o : lm.observations) {
       if (o.outlier) continue;
-      problem.AddResidualBlock(o.cost.get(), &huber_, FindKeyframe(o.keyframe)->pose.data(),
-                               lm.p_W.data());
+      problem.AddResidualBlock(o.cost.get(), &huber_, pose_copy(keyframe_index.at(o.keyframe)),
+                               p_W);
       ++num_observations;
     }
   }
@@ -302,6 +333,12 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   ceres::Solve(options, &problem, summary);
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) {
+    std::copy(pose_copy(k), pose_copy(k) + kPoseSize, keyframes_[k].pose.begin());
+    std::copy(speed_bias_copy(k), speed_bias_copy(k) + kSpeedBiasSize,
+              keyframes_[k].speed_bias.begin());
+  }
+  for (const auto& [lm, p_W] : points) std::copy(p_W, p_W + 3, lm->p_W.begin());
   counters_.iterations = static_cast<int>(summary->iterations.size());
   return summary->termination_type != ceres::FAILURE;
 }

@@ -154,6 +154,7 @@ class SlidingWindowEstimator {
   std::deque<Keyframe> keyframes_;
   std::unordered_map<std::uint64_t, Landmark> landmarks_;
   MarginalPrior prior_;
+  std::vector<double> solve_params_;  // the solve's copies of the states (Solve)
   std::deque<ImuMeasurement> imu_;
   std::deque<LegVelocity> legs_;
   EstimatorCounters counters_;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <random>
 #include <vector>
 
 #include "weaver/common/angles.h"
@@ -121,6 +123,32 @@ TEST(SlidingWindowEstimator, DriftOverTwentyMetres) {
   EXPECT_LE(r.max_keyframes, config.window);
   EXPECT_EQ(r.counters.marginalisations, r.counters.keyframes - (config.window - 1));
   EXPECT_GT(r.max_prior_min_eigen_ratio, -1e-9);
+}
+
+// The solve does not depend on where the heap put the states: Ceres orders an elimination
+// group's blocks by address, and before the solve worked on contiguous copies, closed-loop runs
+// differed from one process to the next.
+TEST(SlidingWindowEstimator, SameResultWhateverTheHeapLayout) {
+  SyntheticConfig sc;
+  sc.duration = 12.0;
+  const SyntheticSequence seq(sc);
+  const EstimatorConfig config = ConfigFor(seq);
+  const ReplayResult first = Replay(seq, config);
+  // Holes of many sizes, so that the second replay's keyframes and landmarks land elsewhere
+  // and in another order.
+  std::vector<std::unique_ptr<char[]>> blocks;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> size(16, 3000);
+  for (int i = 0; i < 4000; ++i) blocks.push_back(std::make_unique<char[]>(size(rng)));
+  for (std::size_t i = 0; i < blocks.size(); i += 2) blocks[i].reset();
+  std::shuffle(blocks.begin(), blocks.end(), rng);
+  for (std::size_t i = 0; i < blocks.size() / 2; ++i) blocks[i].reset();
+  const ReplayResult second = Replay(seq, config);
+  ASSERT_EQ(first.position_error.size(), second.position_error.size());
+  for (std::size_t i = 0; i < first.position_error.size(); ++i) {
+    ASSERT_EQ(first.position_error[i], second.position_error[i]) << "frame " << i;
+    ASSERT_EQ(first.yaw_error[i], second.yaw_error[i]) << "frame " << i;
+  }
 }
 
 // Marginalisation keeps the information of the past; dropping the oldest keyframe without a
