@@ -117,7 +117,12 @@ case "$case_name" in
     start_emulator --servos 30 --buses 2 --imu
     imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
     [ -n "$imu" ] || fail "no IMU device in $(cat "$tmp/emu.json")"
-    devs=(--bus0 "$bus0" --bus1 "$bus1" --imu "$imu")
+    # The watchdog relaxed as in robot_walks_the_simulator_behind_the_emulator: the suite's load
+    # can leave a 0.1 s scheduling gap, which would test the machine, not the robot.
+    "$weaver" hardware-config > "$tmp/hw.yaml" || fail "hardware-config"
+    sed -i 's/^  stale_timeout: 0.1 /  stale_timeout: 1.0 /; s/^  imu_timeout: 0.1 /  imu_timeout: 1.0 /' "$tmp/hw.yaml"
+    grep -q "stale_timeout: 1.0" "$tmp/hw.yaml" || fail "could not relax the watchdog"
+    devs=(--bus0 "$bus0" --bus1 "$bus1" --imu "$imu" --hardware "$tmp/hw.yaml")
     expect_exit 2 "$weaver" robot "${devs[@]}" --mode turbo --out "$tmp/r0"
     expect_err "--mode: value 'turbo'"
     expect_exit 2 "$weaver" robot "${devs[@]}" --mode exteroceptive --out "$tmp/r0"
