@@ -250,55 +250,59 @@ bool SlidingWindowEstimator::EvaluateObservation(const Observation& obs, const L
   return std::isfinite(*error_px);
 }
 
-bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  // Ceres orders the blocks of an elimination group by their addresses, and the keyframes
-  // (deque) and landmarks (hash-map nodes) lie wherever the heap put them. The solve therefore
-  // works on copies in one contiguous array, keyframes first, then the landmarks in the map's
-  // order: the same blocks in the same order, so the same result, in every run.
-  const std::size_t kf_size = kPoseSize + kSpeedBiasSize;
-  solve_params_.assign(keyframes_.size() * kf_size + 3 * landmarks_.size(), 0.0);
-  double* next = solve_params_.data();
-  for (Keyframe& kf : keyframes_) {
-    double* pose = next;
-    double* speed_bias = next + kPoseSize;
-    next += kf_size;
-    std::copy(kf.pose.begin(), kf.pose.end(), pose);
-    std::copy(kf.speed_bias.begin(), kf.speed_bias.end(), speed_bias);
-    problem.AddParameterBlock(pose, kPoseSize, &pose_manifold_);
-    problem.AddParameterBlock(speed_bias, kSpeedBiasSize);
-    ordering->AddElementToGroup(pose, 1);
-    ordering->AddElementToGroup(speed_bias, 1);
-    if (kf.leg) problem.AddResidualBlock(kf.leg.get(), nullptr, pose, speed_bias);
+double* SlidingWindowEstimator::PoseCopy(std::size_t k) {
+  return solve_params_.data() + k * (kPoseSize + kSpeedBiasSize);
+}
+
+double* SlidingWindowEstimator::SpeedBiasCopy(std::size_t k) { return PoseCopy(k) + kPoseSize; }
+
+// Ceres orders the blocks of an elimination group by their addresses, and the keyframes (deque)
+// and landmarks (hash-map nodes) lie wherever the heap put them. The solve therefore works on
+// copies in one contiguous array, keyframes first, then the landmarks in the map's order: the
+// same blocks in the same order, so the same result, in every run.
+void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
+                                               ceres::ParameterBlockOrdering* ordering) {
+  solve_params_.assign(keyframes_.size() * (kPoseSize + kSpeedBiasSize) + 3 * landmarks_.size(),
+                       0.0);
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) {
+    const Keyframe& kf = keyframes_[k];
+    std::copy(kf.pose.begin(), kf.pose.end(), PoseCopy(k));
+    std::copy(kf.speed_bias.begin(), kf.speed_bias.end(), SpeedBiasCopy(k));
+    problem->AddParameterBlock(PoseCopy(k), kPoseSize, &pose_manifold_);
+    problem->AddParameterBlock(SpeedBiasCopy(k), kSpeedBiasSize);
+    ordering->AddElementToGroup(PoseCopy(k), 1);
+    ordering->AddElementToGroup(SpeedBiasCopy(k), 1);
+    if (kf.leg) problem->AddResidualBlock(kf.leg.get(), nullptr, PoseCopy(k), SpeedBiasCopy(k));
   }
-  // Where keyframe k's copies are.
-  const auto pose_copy = [&](std::size_t k) { return solve_params_.data() + k * kf_size; };
-  const auto speed_bias_copy = [&](std::size_t k) { return pose_copy(k) + kPoseSize; };
   if (prior_.factor) {
     std::vector<double*> blocks;
-    for (double* b : prior_.blocks) {
+    for (const double* b : prior_.blocks) {
       for (std::size_t k = 0; k < keyframes_.size(); ++k) {
-        if (b == keyframes_[k].pose.data()) blocks.push_back(pose_copy(k));
-        if (b == keyframes_[k].speed_bias.data()) blocks.push_back(speed_bias_copy(k));
+        if (b == keyframes_[k].pose.data()) blocks.push_back(PoseCopy(k));
+        if (b == keyframes_[k].speed_bias.data()) blocks.push_back(SpeedBiasCopy(k));
       }
     }
     if (blocks.size() == prior_.blocks.size()) {
-      problem.AddResidualBlock(prior_.factor.get(), nullptr, blocks);
+      problem->AddResidualBlock(prior_.factor.get(), nullptr, blocks);
     }
   }
   for (std::size_t k = 1; k < keyframes_.size(); ++k) {
-    problem.AddResidualBlock(keyframes_[k].imu.get(), nullptr, pose_copy(k - 1),
-                             speed_bias_copy(k - 1), pose_copy(k), speed_bias_copy(k));
+    problem->AddResidualBlock(keyframes_[k].imu.get(), nullptr, PoseCopy(k - 1),
+                              SpeedBiasCopy(k - 1), PoseCopy(k), SpeedBiasCopy(k));
   }
+}
+
+// The active landmarks and their observations, after the keyframes' copies; returns the
+// landmarks with where their copies are.
+std::vector<std::pair<SlidingWindowEstimator::Landmark*, double*>>
+SlidingWindowEstimator::AddLandmarkBlocks(ceres::Problem* problem,
+                                          ceres::ParameterBlockOrdering* ordering,
+                                          int* num_observations) {
   std::unordered_map<std::int64_t, std::size_t> keyframe_index;
   for (std::size_t k = 0; k < keyframes_.size(); ++k) keyframe_index[keyframes_[k].seq] = k;
   std::vector<std::pair<Landmark*, double*>> points;
-  int num_landmarks = 0, num_observations = 0;
+  double* next = PoseCopy(keyframes_.size());  // just past the last keyframe's copies
+  *num_observations = 0;
   for (auto& [id, lm] : landmarks_) {
     // A point behind a camera cannot start a solve: such observations are dropped here.
     for (Observation& o : lm.observations) {
@@ -306,7 +310,6 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
       if (!o.outlier && !EvaluateObservation(o, lm, &e)) o.outlier = true;
     }
     if (!LandmarkActive(lm)) continue;
-    ++num_landmarks;
     double* p_W = next;
     next += 3;
     std::copy(lm.p_W.begin(), lm.p_W.end(), p_W);
@@ -314,11 +317,26 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
     ordering->AddElementToGroup(p_W, 0);
     for (Observation& o : lm.observations) {
       if (o.outlier) continue;
-      problem.AddResidualBlock(o.cost.get(), &huber_, pose_copy(keyframe_index.at(o.keyframe)),
-                               p_W);
-      ++num_observations;
+      problem->AddResidualBlock(o.cost.get(), &huber_, PoseCopy(keyframe_index.at(o.keyframe)),
+                                p_W);
+      ++*num_observations;
     }
   }
+  return points;
+}
+
+bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  AddKeyframeBlocks(&problem, ordering.get());
+  int num_observations = 0;
+  const std::vector<std::pair<Landmark*, double*>> points =
+      AddLandmarkBlocks(&problem, ordering.get(), &num_observations);
+  const int num_landmarks = static_cast<int>(points.size());
   counters_.landmarks = num_landmarks;
   counters_.observations = num_observations;
   counters_.window_size = num_keyframes();
@@ -334,8 +352,8 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
   options.minimizer_progress_to_stdout = false;
   ceres::Solve(options, &problem, summary);
   for (std::size_t k = 0; k < keyframes_.size(); ++k) {
-    std::copy(pose_copy(k), pose_copy(k) + kPoseSize, keyframes_[k].pose.begin());
-    std::copy(speed_bias_copy(k), speed_bias_copy(k) + kSpeedBiasSize,
+    std::copy(PoseCopy(k), PoseCopy(k) + kPoseSize, keyframes_[k].pose.begin());
+    std::copy(SpeedBiasCopy(k), SpeedBiasCopy(k) + kSpeedBiasSize,
               keyframes_[k].speed_bias.begin());
   }
   for (const auto& [lm, p_W] : points) std::copy(p_W, p_W + 3, lm->p_W.begin());

@@ -28,6 +28,7 @@
 #include <memory>
 #include <optional>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "weaver/vio/factors.h"
@@ -128,6 +129,11 @@ class SlidingWindowEstimator {
   int AddObservations(const FrameFeatures& frame, Keyframe& kf);
   bool EvaluateObservation(const Observation& obs, const Landmark& lm, double* error_px);
   bool Solve(ceres::Solver::Summary* summary);
+  double* PoseCopy(std::size_t k);       // keyframe k's pose in solve_params_
+  double* SpeedBiasCopy(std::size_t k);  // keyframe k's speed and biases in solve_params_
+  void AddKeyframeBlocks(ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering);
+  std::vector<std::pair<Landmark*, double*>> AddLandmarkBlocks(
+      ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering, int* num_observations);
   int RejectOutliers();
   void MarginalizeOldest();
   bool Diverged(const ceres::Solver::Summary& summary) const;
