@@ -146,7 +146,14 @@ case "$case_name" in
     "$weaver" robot "${devs[@]}" --scenario "$data/flat_1m.yaml" --mode non-adaptive \
       --out "$tmp/int" > "$tmp/out" 2> "$tmp/err" &
     pid=$!
-    sleep 3
+    # Signal once the loop runs (its first status line), not after a fixed sleep: a background
+    # job starts with SIGINT ignored until the robot installs its handler, and under load the
+    # start-up can take longer than any fixed wait.
+    for _ in $(seq 300); do
+      grep -q "watchdog" "$tmp/err" 2>/dev/null && break
+      sleep 0.1
+    done
+    grep -q "watchdog" "$tmp/err" || { kill "$pid"; fail "SIGINT: the loop never started"; }
     kill -INT "$pid"
     wait "$pid"
     got=$?
