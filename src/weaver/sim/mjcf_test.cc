@@ -233,8 +233,8 @@ TEST(FrictionConeTest, OnlyThePyramidLetsABlockSlideInsideCoulombsCone) {
     worst_elliptic = std::max(worst_elliptic, SlideOnIncline("elliptic", heading));
     worst_pyramidal = std::max(worst_pyramidal, SlideOnIncline("pyramidal", heading));
   }
-  EXPECT_LT(worst_elliptic, 0.005);   // [m] in 1 s: soft-contact creep at most
-  EXPECT_GT(worst_pyramidal, 0.05);   // [m] in 1 s: sliding
+  EXPECT_LT(worst_elliptic, 0.005);  // [m] in 1 s: soft-contact creep at most
+  EXPECT_GT(worst_pyramidal, 0.05);  // [m] in 1 s: sliding
 }
 
 TEST_F(MjcfTest, RejectsAnEmptyHeightfield) {
