@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 
 #include "weaver/vio/so3.h"
@@ -223,11 +222,15 @@ int SlidingWindowEstimator::AddObservations(const FrameFeatures& frame, Keyframe
   return num_usable;
 }
 
-SlidingWindowEstimator::Keyframe* SlidingWindowEstimator::FindKeyframe(std::int64_t seq) {
-  if (keyframes_.empty()) return nullptr;
+std::int64_t SlidingWindowEstimator::KeyframeIndex(std::int64_t seq) const {
+  if (keyframes_.empty()) return -1;
   const std::int64_t i = seq - keyframes_.front().seq;
-  if (i < 0 || i >= static_cast<std::int64_t>(keyframes_.size())) return nullptr;
-  return &keyframes_[static_cast<std::size_t>(i)];
+  return i < static_cast<std::int64_t>(keyframes_.size()) ? i : -1;
+}
+
+SlidingWindowEstimator::Keyframe* SlidingWindowEstimator::FindKeyframe(std::int64_t seq) {
+  const std::int64_t i = KeyframeIndex(seq);
+  return i < 0 ? nullptr : &keyframes_[static_cast<std::size_t>(i)];
 }
 
 bool SlidingWindowEstimator::LandmarkActive(const Landmark& lm) const {
@@ -298,8 +301,6 @@ std::vector<std::pair<SlidingWindowEstimator::Landmark*, double*>>
 SlidingWindowEstimator::AddLandmarkBlocks(ceres::Problem* problem,
                                           ceres::ParameterBlockOrdering* ordering,
                                           int* num_observations) {
-  std::unordered_map<std::int64_t, std::size_t> keyframe_index;
-  for (std::size_t k = 0; k < keyframes_.size(); ++k) keyframe_index[keyframes_[k].seq] = k;
   std::vector<std::pair<Landmark*, double*>> points;
   double* next = PoseCopy(keyframes_.size());  // just past the last keyframe's copies
   *num_observations = 0;
@@ -317,8 +318,9 @@ SlidingWindowEstimator::AddLandmarkBlocks(ceres::Problem* problem,
     ordering->AddElementToGroup(p_W, 0);
     for (Observation& o : lm.observations) {
       if (o.outlier) continue;
-      problem->AddResidualBlock(o.cost.get(), &huber_, PoseCopy(keyframe_index.at(o.keyframe)),
-                                p_W);
+      const std::int64_t k = KeyframeIndex(o.keyframe);
+      if (k < 0) continue;  // never: observations leave with their keyframe
+      problem->AddResidualBlock(o.cost.get(), &huber_, PoseCopy(static_cast<std::size_t>(k)), p_W);
       ++*num_observations;
     }
   }

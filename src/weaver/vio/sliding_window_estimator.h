@@ -140,6 +140,7 @@ class SlidingWindowEstimator {
   void UpdateLatest();
   void PruneBuffers();
   Keyframe* FindKeyframe(std::int64_t seq);
+  std::int64_t KeyframeIndex(std::int64_t seq) const;  // position in keyframes_; -1 if absent
   bool LandmarkActive(const Landmark& lm) const;
   void IntegrateImu(double t0, double t1, ImuPreintegration* pre) const;
   Vec3 GyroAt(double t) const;
