@@ -96,7 +96,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
                   const std::string& name) {
   double distance = 0.0, toe = 0.0, stumbles = 0.0;
   int trips = 0;
-  std::vector<double> slip, limit, torque, lost, power[9];
+  std::vector<double> slip, limit, torque, lost, power[9], timing[4];
   for (const auto& r : runs) {
     if (r.mode != mode || !r.summary || r.summary->physics.empty()) continue;
     const SegmentPhysics* p = name == "total" ? &r.summary->physics_total : nullptr;
@@ -112,6 +112,9 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
     limit.push_back(p->torque_limit_share);
     torque.push_back(p->joint_torque_rms);
     lost.push_back(p->speed_lost);
+    const ContactTiming& c = p->contact_timing;
+    const double shares[4] = {c.late_liftoff, c.early_touchdown, c.late_touchdown, c.early_liftoff};
+    for (int i = 0; i < 4; ++i) timing[i].push_back(shares[i]);
     const PowerTerms& w = p->power_w;
     const double terms[9] = {w.computers,  w.peripherals, w.electronics, w.copper, w.gear,
                              w.mechanical, w.absorbed,    w.regulator,   w.total};
@@ -132,6 +135,11 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
           {"joint_torque_rms", Num(ComputeMeanStd(torque).mean)},
           {"joint_torque_rms_std", Num(ComputeMeanStd(torque).std)},
           {"speed_lost", Num(ComputeMeanStd(lost).mean)},
+          {"contact_timing",
+           {{"late_liftoff", Num(ComputeMeanStd(timing[0]).mean)},
+            {"early_touchdown", Num(ComputeMeanStd(timing[1]).mean)},
+            {"late_touchdown", Num(ComputeMeanStd(timing[2]).mean)},
+            {"early_liftoff", Num(ComputeMeanStd(timing[3]).mean)}}},
           {"power_w", w}};
 }
 

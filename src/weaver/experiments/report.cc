@@ -333,8 +333,11 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
       "<h2>Why a set costs what it costs: simulator diagnostics and power per segment</h2>"
       "<p>Over every run of the set (finished or not): toe strikes and stumbles per metre of "
       "progress, mean slip speed of stance feet, share of servo time at the torque limit, "
-      "overload trips, speed lost against the nominal speed of (9), and the mean power of each "
-      "term [W]. Ground truth from the simulator, not available on the robot.</p>";
+      "overload trips, speed lost against the nominal speed of (9), contact out of the gait's "
+      "schedule (early touchdown: share of swing time in the swing's second half with the foot "
+      "on the ground; early lift-off: share of stance time in the stance's second half without "
+      "contact), and the mean power of each term [W]. Ground truth from the simulator, not "
+      "available on the robot.</p>";
   for (const auto& mode : modes) {
     if (!j["sets"].contains(mode) || !j["sets"][mode].contains("physics")) continue;
     const auto& phys = j["sets"][mode]["physics"];
@@ -342,7 +345,8 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
             "</h3><table><tr><th>segment</th><th>toe strikes/m</th><th>stumbles/m</th>"
             "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>joint torque RMS [N m]</th>"
             "<th>trips</th>"
-            "<th>speed lost [%]</th><th>PCs</th><th>periph.</th><th>servo standby</th>"
+            "<th>speed lost [%]</th><th>early touchdown [%]</th><th>early lift-off [%]</th>"
+            "<th>PCs</th><th>periph.</th><th>servo standby</th>"
             "<th>copper</th><th>gear</th><th>mechanical</th><th>total [W]</th></tr>";
     std::vector<std::string> names;
     for (const auto& s : segments) names.push_back(s.name);
@@ -358,6 +362,11 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
               Fmt(num(p["joint_torque_rms"]), 3) + "</td><td>" +
               std::to_string(p["overload_trips"].get<int>()) + "</td><td>" +
               Fmt(100.0 * num(p["speed_lost"]), 1) + "</td>";
+      const nlohmann::json timing = p.value("contact_timing", nlohmann::json::object());
+      for (const char* share : {"early_touchdown", "early_liftoff"}) {
+        html +=
+            "<td>" + Fmt(timing.contains(share) ? 100.0 * num(timing[share]) : kNaN, 1) + "</td>";
+      }
       for (const char* term :
            {"computers", "peripherals", "electronics", "copper", "gear", "mechanical", "total"}) {
         html += "<td>" + Fmt(num(w[term]), 1) + "</td>";

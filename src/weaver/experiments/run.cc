@@ -50,6 +50,8 @@ SegmentPhysics PhysicsOf(const sim::SegmentDiagnostics& s, const sim::PowerEnerg
   p.distance_m = s.distance_m;
   p.time_s = s.time_s;
   p.stance_time_s = s.stance_time_s;
+  p.contact_timing = {s.swing_share(s.late_liftoff_s), s.swing_share(s.early_touchdown_s),
+                      s.stance_share(s.late_touchdown_s), s.stance_share(s.early_liftoff_s)};
   for (int j = 0; j < kJointsPerLeg; ++j) {
     p.torque_by_joint[static_cast<std::size_t>(j)] = {
         s.torque_mean_of_type(j), s.torque_rms_of_type(j),

@@ -104,6 +104,7 @@ OdometrySummary OdometryFromJson(const json& j) {
 
 json PhysicsToJson(const SegmentPhysics& p) {
   const PowerTerms& w = p.power_w;
+  const ContactTiming& c = p.contact_timing;
   json torque = json::object();
   for (std::size_t i = 0; i < kJointsPerLeg; ++i) {
     const JointTorque& t = p.torque_by_joint[i];
@@ -121,6 +122,11 @@ json PhysicsToJson(const SegmentPhysics& p) {
           {"distance_m", Num(p.distance_m)},
           {"time_s", Num(p.time_s)},
           {"stance_time_s", Num(p.stance_time_s)},
+          {"contact_timing",
+           {{"late_liftoff", Num(c.late_liftoff)},
+            {"early_touchdown", Num(c.early_touchdown)},
+            {"late_touchdown", Num(c.late_touchdown)},
+            {"early_liftoff", Num(c.early_liftoff)}}},
           {"torque_by_joint", torque},
           {"power_w",
            {{"computers", Num(w.computers)},
@@ -148,6 +154,12 @@ SegmentPhysics PhysicsFromJson(const json& j) {
   p.distance_m = NumOr(j, "distance_m");
   p.time_s = NumOr(j, "time_s", 0.0);
   p.stance_time_s = NumOr(j, "stance_time_s", 0.0);
+  // Summaries written before the contact timing have none (zeros).
+  if (j.contains("contact_timing")) {
+    const json& c = j["contact_timing"];
+    p.contact_timing = {NumOr(c, "late_liftoff", 0.0), NumOr(c, "early_touchdown", 0.0),
+                        NumOr(c, "late_touchdown", 0.0), NumOr(c, "early_liftoff", 0.0)};
+  }
   // Summaries written before issue 12's per-joint torques have none (zeros).
   if (j.contains("torque_by_joint")) {
     for (std::size_t i = 0; i < kJointsPerLeg; ++i) {

@@ -38,6 +38,14 @@ struct JointTorque {
   double peak = 0.0;  ///< largest |tau| of any of the servos on any control tick [N m]
 };
 
+/// Shares of the phases with the foot's contact out of schedule (sim/diagnostics.h) [-].
+struct ContactTiming {
+  double late_liftoff = 0.0;     ///< of swing time: first half, foot still in contact
+  double early_touchdown = 0.0;  ///< of swing time: second half, foot already in contact
+  double late_touchdown = 0.0;   ///< of stance time: first half, no contact yet
+  double early_liftoff = 0.0;    ///< of stance time: second half, contact already lost
+};
+
 /// Simulator diagnostics of one segment or of the whole run (issue 9 item 6; criteria in
 /// sim/diagnostics.h), with its power breakdown.
 struct SegmentPhysics {
@@ -53,6 +61,9 @@ struct SegmentPhysics {
   double distance_m = 0.0;          ///< true progress along x in the segment [m]
   double time_s = 0.0;              ///< time spent in the segment [s]
   double stance_time_s = 0.0;       ///< leg-seconds in stance with contact [s]
+  /// Contact out of the gait's schedule (sim/diagnostics.h), as shares of swing time (late
+  /// lift-off, early touchdown) and of stance time (late touchdown, early lift-off) [-].
+  ContactTiming contact_timing;
   /// Delivered torque per joint type, JointId order (summary.json "torque_by_joint", keyed by
   /// kJointNames).
   std::array<JointTorque, kJointsPerLeg> torque_by_joint{};

@@ -26,6 +26,12 @@ void Diagnostics::Add(int segment, const SegmentDiagnostics& d) {
     s.stumbles += d.stumbles;
     s.stance_slip_m += d.stance_slip_m;
     s.stance_time_s += d.stance_time_s;
+    s.stance_phase_s += d.stance_phase_s;
+    s.swing_phase_s += d.swing_phase_s;
+    s.late_liftoff_s += d.late_liftoff_s;
+    s.early_touchdown_s += d.early_touchdown_s;
+    s.late_touchdown_s += d.late_touchdown_s;
+    s.early_liftoff_s += d.early_liftoff_s;
     s.torque_limit_s += d.torque_limit_s;
     s.servo_time_s += d.servo_time_s;
     s.torque_sq_s += d.torque_sq_s;
@@ -74,11 +80,15 @@ void Diagnostics::Update(const World& world, const DiagnosticsInput& input, doub
     }
     const double elapsed = time_ - phase_start_[leg];
     if (!stance) {
+      d.swing_phase_s += dt;
+      if (contact) (elapsed < 0.5 * t_swing ? d.late_liftoff_s : d.early_touchdown_s) += dt;
       // A contact onset early in the swing: the foot hit something on its way.
       if (contact && !was_contact_[leg] && elapsed < kToeStrikeSwingShare * t_swing) {
         ++d.toe_strikes;
       }
     } else {
+      d.stance_phase_s += dt;
+      if (!contact) (elapsed < 0.5 * t_stance ? d.late_touchdown_s : d.early_liftoff_s) += dt;
       if (contact) {
         d.stance_slip_m += v_WF[leg].head<2>().norm() * dt;
         d.stance_time_s += dt;

@@ -14,6 +14,11 @@
 ///   - time at the torque limit: servo-seconds with the duty saturated (ServoOutput::limited),
 ///     sampled once per control tick.
 ///   - overload trips: servos whose Overload error was raised (ServoState::overloaded).
+///   - contact out of schedule: leg-seconds of a swing with the foot in contact (first half of
+///     the swing: late lift-off; second half: early touchdown) and of a stance without contact
+///     (first half: late touchdown; second half: early lift-off), the halves taken from the
+///     gait's phase durations at the tick's stride frequency. A tripod whose swing feet land
+///     early lifts its stance feet before their time and rocks the body between the two.
 ///   - speed lost: 1 - (distance travelled) / (distance the nominal speed of (9) would have
 ///     covered), the nominal speed being that of the executed body twist.
 
@@ -41,13 +46,19 @@ inline constexpr double kStumbleLossTime = 0.05;
 /// Totals of one segment (or of the whole course).
 struct SegmentDiagnostics {
   std::string name;
-  int toe_strikes = 0;          ///< swing-phase collisions [-]
-  int stumbles = 0;             ///< stance feet losing ground (criterion above) [-]
-  double stance_slip_m = 0.0;   ///< summed over legs [m]
-  double stance_time_s = 0.0;   ///< leg-seconds in stance with contact [s]
-  double torque_limit_s = 0.0;  ///< servo-seconds at the torque limit [s]
-  double servo_time_s = 0.0;    ///< servo-seconds observed (30 x time) [s]
-  double torque_sq_s = 0.0;     ///< integral of the squared delivered servo torque [N^2 m^2 s]
+  int toe_strikes = 0;             ///< swing-phase collisions [-]
+  int stumbles = 0;                ///< stance feet losing ground (criterion above) [-]
+  double stance_slip_m = 0.0;      ///< summed over legs [m]
+  double stance_time_s = 0.0;      ///< leg-seconds in stance with contact [s]
+  double stance_phase_s = 0.0;     ///< leg-seconds commanded in stance [s]
+  double swing_phase_s = 0.0;      ///< leg-seconds commanded in swing [s]
+  double late_liftoff_s = 0.0;     ///< swing, first half, foot in contact [s]
+  double early_touchdown_s = 0.0;  ///< swing, second half, foot in contact [s]
+  double late_touchdown_s = 0.0;   ///< stance, first half, no contact [s]
+  double early_liftoff_s = 0.0;    ///< stance, second half, no contact [s]
+  double torque_limit_s = 0.0;     ///< servo-seconds at the torque limit [s]
+  double servo_time_s = 0.0;       ///< servo-seconds observed (30 x time) [s]
+  double torque_sq_s = 0.0;        ///< integral of the squared delivered servo torque [N^2 m^2 s]
   /// Per joint type (JointId order, the six servos of a type together): integrals of |tau| and
   /// tau^2 of the delivered torque over time [N m s, N^2 m^2 s], and the largest |tau| of any
   /// servo of the type on any control tick [N m] (issue 12: which joint carries a slope).
@@ -60,6 +71,10 @@ struct SegmentDiagnostics {
   double nominal_distance_m = 0.0;  ///< integral of the nominal speed of (9) [m]
   /// Mean slip speed of stance feet [m/s].
   double slip_speed() const { return stance_time_s > 0.0 ? stance_slip_m / stance_time_s : 0.0; }
+  /// Share of swing time (late lift-off, early touchdown) or of stance time (late touchdown,
+  /// early lift-off) with the foot's contact out of schedule [-]; 0 without such time.
+  double swing_share(double s) const { return swing_phase_s > 0.0 ? s / swing_phase_s : 0.0; }
+  double stance_share(double s) const { return stance_phase_s > 0.0 ? s / stance_phase_s : 0.0; }
   /// Share of servo time at the torque limit [-].
   double torque_limit_share() const {
     return servo_time_s > 0.0 ? torque_limit_s / servo_time_s : 0.0;

@@ -109,5 +109,37 @@ TEST_F(DiagnosticsTest, CountsAnEarlySwingContactAndALostStanceFoot) {
   EXPECT_EQ(diag.segments()[0].stumbles, 1);
 }
 
+TEST_F(DiagnosticsTest, SplitsContactOutOfScheduleByHalfOfThePhase) {
+  DiagnosticsInput in;
+  for (LegId leg : kAllLegs) in.stance[leg] = true;
+  in.f_stride = 0.5;  // stance and swing 1 s each
+  // Let the robot settle on its feet first (it is spawned above the ground).
+  Diagnostics settle(terrain_);
+  Run(100, world_.standing_pose(), in, settle);
+  Diagnostics diag(terrain_);
+  Run(50, world_.standing_pose(), in, diag);
+  const SegmentDiagnostics settled = diag.total();
+  EXPECT_NEAR(settled.stance_phase_s, 6 * 0.5, 1e-9);
+  EXPECT_EQ(settled.swing_phase_s, 0.0);
+  EXPECT_LT(settled.late_touchdown_s + settled.early_liftoff_s, 0.02);
+  // LM is scheduled to swing for 1 s but its foot stays on the ground the whole time: half a
+  // second of late lift-off, then half a second of early touchdown.
+  in.stance[LegId::kLeftMiddle] = false;
+  Run(100, world_.standing_pose(), in, diag);
+  const SegmentDiagnostics& t = diag.total();
+  EXPECT_NEAR(t.swing_phase_s, 1.0, 1e-9);
+  EXPECT_NEAR(t.late_liftoff_s, 0.5, 0.011);
+  EXPECT_NEAR(t.early_touchdown_s, 0.5, 0.011);
+  EXPECT_NEAR(t.swing_share(t.late_liftoff_s) + t.swing_share(t.early_touchdown_s), 1.0, 1e-9);
+  // Back in stance with the foot held up for 1 s: late touchdown, then early lift-off.
+  in.stance[LegId::kLeftMiddle] = true;
+  std::array<double, kNumJoints> goals = world_.standing_pose();
+  goals[static_cast<std::size_t>(JointIndex(LegId::kLeftMiddle, JointId::kFemur))] += kLift;
+  Run(100, goals, in, diag);
+  EXPECT_NEAR(t.late_touchdown_s - settled.late_touchdown_s, 0.5, 0.1);  // the lift takes ticks
+  EXPECT_NEAR(t.early_liftoff_s - settled.early_liftoff_s, 0.5, 0.011);
+  EXPECT_NEAR(t.late_liftoff_s, 0.5, 0.011);  // the swing figures are untouched
+}
+
 }  // namespace
 }  // namespace weaver::sim
