@@ -223,8 +223,13 @@ const FrameFeatures& FeatureTracker::Track(const cv::Mat& left, const cv::Mat& r
 }
 
 void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat3* R_CprevC) {
-  const std::size_t n = points_.size();
+  PredictMotion(dt, R_CprevC);
+  const Mat3 H = PredictPoints();
+  FlowBothWays();
+  RefineTracks(left, H);
+}
 
+void FeatureTracker::PredictMotion(double dt, const Mat3* R_CprevC) {
   // Predicted motion x_now = R x_prev + t: the rotation from the gyro prior (else the last
   // motion's), the translation from the last motion at constant velocity (else none).
   Mat3 R = Mat3::Identity();
@@ -239,8 +244,14 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
   }
   predicted_R_ = R;
   predicted_t_ = t;
-  // Starting points: a track with a stereo depth goes where that motion moves its 3-D point,
-  // one without where the rotation alone moves its pixel (H = K R K^-1, a point at infinity).
+}
+
+Mat3 FeatureTracker::PredictPoints() {
+  // Starting points: a track with a stereo depth goes where the predicted motion moves its 3-D
+  // point, one without where the rotation alone moves its pixel (H = K R K^-1, a point at
+  // infinity).
+  const Mat3& R = predicted_R_;
+  const Vec3& t = predicted_t_;
   Mat3 K = Mat3::Identity();
   K(0, 0) = rig_.fx;
   K(1, 1) = rig_.fy;
@@ -249,7 +260,7 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
   const Mat3 H = K * R * K.inverse();
   const bool predict_translation = t.squaredNorm() > 0.0;
   next_points_.assign(points_.begin(), points_.end());
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < points_.size(); ++i) {
     const Vec3 pixel(points_[i].x, points_[i].y, 1.0);
     Vec3 q = H * pixel;
     if (predict_translation && disparities_[i] > 0.0f) {
@@ -261,7 +272,10 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
           cv::Point2f(static_cast<float>(q.x() / q.z()), static_cast<float>(q.y() / q.z()));
     }
   }
+  return H;
+}
 
+void FeatureTracker::FlowBothWays() {
   const cv::Size window(config_.klt_window_px, config_.klt_window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                   config_.klt_iterations, config_.klt_epsilon);
@@ -273,11 +287,14 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
   cv::calcOpticalFlowPyrLK(left_pyramid_, prev_pyramid_, next_points_, back_points_, back_status_,
                            cv::noArray(), window, std::min(config_.klt_levels, 1), criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
+}
 
+void FeatureTracker::RefineTracks(const cv::Mat& left, const Mat3& H) {
   // Affine refinement of each surviving KLT result, the patch shape started from the rotation
   // prior's local Jacobian.
   const cv::Mat& prev = prev_pyramid_[0];
   const int half = config_.refine_window_px / 2;
+  const std::size_t n = points_.size();
   keep_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     // KLT lost it, or cannot say where it is: its round trip does not close.
@@ -286,6 +303,7 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
       ++frame_.lost;
       continue;
     }
+    // No texture to align a patch with (or too near the border): KLT's answer stays.
     if (refiner_.SetTemplate(prev, points_[i], half, AffinePatchRefiner::Model::kAffine)) {
       PatchWarp warp;
       warp.centre = Vec2(next_points_[i].x, next_points_[i].y);
@@ -300,20 +318,16 @@ void FeatureTracker::TrackFrameToFrame(const cv::Mat& left, double dt, const Mat
       }
       // Converged or not (the shape of a far, foreshortened patch can still creep after the
       // iteration cap while its centre has settled), the refined centre beats KLT's.
-      {
-        const Vec2 klt(next_points_[i].x, next_points_[i].y);
-        const Eigen::JacobiSVD<Eigen::Matrix2d> svd(warp.A);
-        const Vec2& sigma = svd.singularValues();
-        if ((warp.centre - klt).norm() > kMaxRefineShift || zncc < config_.min_zncc ||
-            !(sigma[0] <= kMaxScaleChange && sigma[1] >= 1.0 / kMaxScaleChange)) {
-          ++frame_.rejected;
-          continue;
-        }
-        next_points_[i] =
-            cv::Point2f(static_cast<float>(warp.centre.x()), static_cast<float>(warp.centre.y()));
+      const Vec2 klt(next_points_[i].x, next_points_[i].y);
+      const Eigen::JacobiSVD<Eigen::Matrix2d> svd(warp.A);
+      const Vec2& sigma = svd.singularValues();
+      if ((warp.centre - klt).norm() > kMaxRefineShift || zncc < config_.min_zncc ||
+          !(sigma[0] <= kMaxScaleChange && sigma[1] >= 1.0 / kMaxScaleChange)) {
+        ++frame_.rejected;
+        continue;
       }
-    } else {
-      // No texture to align a patch with (or too near the border): KLT's answer stays.
+      next_points_[i] =
+          cv::Point2f(static_cast<float>(warp.centre.x()), static_cast<float>(warp.centre.y()));
     }
     if (!Inside(next_points_[i], size_.width, size_.height, config_.border_px)) {
       ++frame_.lost;
@@ -562,6 +576,12 @@ void FeatureTracker::Detect(const cv::Mat& left) {
   for (const int count : cell_count_) any_room = any_room || count < cell_quota_;
   if (!any_room) return;
 
+  if (!CollectCandidates(left)) return;
+  IndexCandidatesByCell();
+  AddCandidatesRoundRobin();
+}
+
+bool FeatureTracker::CollectCandidates(const cv::Mat& left) {
   // Corner responses and their 3x3 local maxima, on the half-resolution image of the KLT
   // pyramid where there is one (a quarter of the cost; a corner of its 3x3 block spans 6 x 6
   // pixels, about the patch the tracker follows). A corner at (x, y) there is the pixel
@@ -574,7 +594,7 @@ void FeatureTracker::Detect(const cv::Mat& left) {
   double strongest = 0.0;
   cv::minMaxLoc(response_, nullptr, &strongest);
   const double threshold = std::max(config_.quality_level * strongest, config_.min_corner_response);
-  if (!(strongest > 0.0) || strongest < threshold) return;  // black or uniform image
+  if (!(strongest > 0.0) || strongest < threshold) return false;  // black or uniform image
   cv::dilate(response_, dilated_, cv::Mat());
 
   const int width = left.cols;
@@ -597,6 +617,10 @@ void FeatureTracker::Detect(const cv::Mat& left) {
       }
     }
   }
+  return true;
+}
+
+void FeatureTracker::IndexCandidatesByCell() {
   // Per cell, strongest first.
   std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
     if (a.cell != b.cell) return a.cell < b.cell;
@@ -614,7 +638,10 @@ void FeatureTracker::Detect(const cv::Mat& left) {
   // cell_next_[c] .. cell_next_[c + 1] - 1 are cell c's candidates; cell_end_ keeps the ends
   // while cell_next_ advances.
   cell_end_.assign(cell_next_.begin() + 1, cell_next_.end());
+}
 
+void FeatureTracker::AddCandidatesRoundRobin() {
+  const int cells = static_cast<int>(cell_count_.size());
   // Round robin over the cells, one corner per cell and round, so that the cap of
   // max_features spreads over the image instead of filling the most textured cells first.
   const int radius = std::max(1, static_cast<int>(std::lround(config_.min_distance_px)));

@@ -87,6 +87,14 @@ class FeatureTracker {
  private:
   void DropTracks();
   void TrackFrameToFrame(const cv::Mat& left, double dt, const Mat3* R_CprevC);
+  /// predicted_R_, predicted_t_ from the gyro prior and the last motion.
+  void PredictMotion(double dt, const Mat3* R_CprevC);
+  /// next_points_ where the predicted motion takes the tracks; returns H = K R K^-1.
+  Mat3 PredictPoints();
+  /// Pyramidal KLT forward (status_, next_points_) and back (back_status_, back_points_).
+  void FlowBothWays();
+  /// The round-trip check, the affine patch refinement and the border check: keep_.
+  void RefineTracks(const cv::Mat& left, const Mat3& H);
   void RejectOutliers(double dt);
   /// Share of object_points_ that `R`, `t` reproject onto image_points_ within the threshold.
   int CollectDepthTracks();
@@ -99,6 +107,13 @@ class FeatureTracker {
   double InlierShare(const Mat3& R, const Vec3& t) const;
   void Bucket(int width, int height);
   void Detect(const cv::Mat& left);
+  /// candidates_: corner-response maxima above the threshold in cells below their quota;
+  /// false for a black or uniform image.
+  bool CollectCandidates(const cv::Mat& left);
+  /// Sorts candidates_ by cell, strongest first, and sets cell_next_ / cell_end_.
+  void IndexCandidatesByCell();
+  /// Takes one corner per cell and round until max_features or no cell has a free corner.
+  void AddCandidatesRoundRobin();
   void MatchStereo(const cv::Mat& left, const cv::Mat& right);
   /// Integer disparity of the best SAD match of the patch at `p` along its row, or -1.
   /// `attempted` is false when the patch or the search range does not fit the image.
