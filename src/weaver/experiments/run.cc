@@ -28,6 +28,7 @@
 #include "weaver/sim/terrain.h"
 #include "weaver/stack/controller.h"
 #include "weaver/stack/fault_injector.h"
+#include "weaver/vio/vio_types.h"
 
 namespace weaver::experiments {
 
@@ -231,6 +232,24 @@ OdometrySummary EvaluateOdometry(const sim::World& world, const stack::Controlle
   }
   o.evaluated = true;
   o.errors = EvaluateTrajectory(pair.estimate, pair.truth);
+  if (const vio::VioCounters* c = controller.vio_counters(); c != nullptr && c->frames > 0) {
+    VioFrontEndSummary& f = o.front_end;
+    const double n = static_cast<double>(c->frames);
+    f.present = true;
+    f.frames = c->frames;
+    f.blind_frames = c->blind_frames;
+    f.features = static_cast<double>(c->features) / n;
+    f.tracked = static_cast<double>(c->features_tracked) / n;
+    f.detected = static_cast<double>(c->features_detected) / n;
+    f.lost = static_cast<double>(c->features_lost) / n;
+    f.rejected = static_cast<double>(c->features_rejected) / n;
+    f.stereo_matched =
+        c->features > 0 ? static_cast<double>(c->stereo_matched) / static_cast<double>(c->features)
+                        : 0.0;
+    f.stereo_ambiguous = static_cast<double>(c->stereo_ambiguous) / n;
+    f.stereo_no_round_trip = static_cast<double>(c->stereo_no_round_trip) / n;
+    f.stereo_refine_failed = static_cast<double>(c->stereo_refine_failed) / n;
+  }
   return o;
 }
 

@@ -74,6 +74,20 @@ json OdometryToJson(const OdometrySummary& o) {
             {"rpe_per_m", RelativeErrorToJson(e.rpe_1m)},
             {"rpe_by_length", rpe_by_length}};
   if (!o.note.empty()) j["note"] = o.note;
+  if (o.front_end.present) {
+    const VioFrontEndSummary& f = o.front_end;
+    j["front_end"] = {{"frames", f.frames},
+                      {"blind_frames", f.blind_frames},
+                      {"features_per_frame", Num(f.features)},
+                      {"tracked_per_frame", Num(f.tracked)},
+                      {"detected_per_frame", Num(f.detected)},
+                      {"lost_per_frame", Num(f.lost)},
+                      {"rejected_per_frame", Num(f.rejected)},
+                      {"stereo_matched_share", Num(f.stereo_matched)},
+                      {"stereo_ambiguous_per_frame", Num(f.stereo_ambiguous)},
+                      {"stereo_no_round_trip_per_frame", Num(f.stereo_no_round_trip)},
+                      {"stereo_refine_failed_per_frame", Num(f.stereo_refine_failed)}};
+  }
   return j;
 }
 
@@ -84,6 +98,22 @@ OdometrySummary OdometryFromJson(const json& j) {
   // Summaries from before the evaluation have drift_pct only, measured unless on ground truth.
   o.evaluated = j.value("evaluated", o.source != "ground-truth");
   o.note = j.value("note", "");
+  if (j.contains("front_end")) {
+    const json& f = j["front_end"];
+    VioFrontEndSummary& v = o.front_end;
+    v.present = true;
+    v.frames = f.value("frames", std::uint64_t{0});
+    v.blind_frames = f.value("blind_frames", std::uint64_t{0});
+    v.features = NumOr(f, "features_per_frame");
+    v.tracked = NumOr(f, "tracked_per_frame");
+    v.detected = NumOr(f, "detected_per_frame");
+    v.lost = NumOr(f, "lost_per_frame");
+    v.rejected = NumOr(f, "rejected_per_frame");
+    v.stereo_matched = NumOr(f, "stereo_matched_share");
+    v.stereo_ambiguous = NumOr(f, "stereo_ambiguous_per_frame");
+    v.stereo_no_round_trip = NumOr(f, "stereo_no_round_trip_per_frame");
+    v.stereo_refine_failed = NumOr(f, "stereo_refine_failed_per_frame");
+  }
   e.samples = j.value("samples", 0);
   e.distance_m = NumOr(j, "distance_m");
   e.drift_pct = NumOr(j, "drift_pct");

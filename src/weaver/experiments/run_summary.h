@@ -87,6 +87,24 @@ struct AlignmentSummary {
 /// The navigation pose against the ground truth over a run (summary.json "odometry";
 /// trajectory_error.h). On ground-truth navigation, and on a robot without ground truth, it is
 /// not evaluated and every figure is 0.
+/// What the stereo-inertial odometry's front end made of the frames (vio::VioCounters), per
+/// frame: summary.json odometry.front_end, present on `controller.odometry: vio` only.
+struct VioFrontEndSummary {
+  bool present = false;
+  std::uint64_t frames = 0;        ///< stereo frames through the odometry
+  std::uint64_t blind_frames = 0;  ///< of those, too few usable features
+  double features = 0.0;           ///< features handed to the estimator per frame
+  double tracked = 0.0;            ///< carried over from the previous frame, per frame
+  double detected = 0.0;           ///< new, per frame
+  double lost = 0.0;               ///< tracks KLT lost, per frame
+  double rejected = 0.0;           ///< tracks dropped as outliers, per frame
+  double stereo_matched = 0.0;     ///< share of the features with a left-right match [-]
+  /// Refused left-right matches per frame, by reason (vio::FrameFeatures).
+  double stereo_ambiguous = 0.0;
+  double stereo_no_round_trip = 0.0;
+  double stereo_refine_failed = 0.0;
+};
+
 struct OdometrySummary {
   std::string source = "ground-truth";  ///< navigation pose source (kOdometrySourceNames)
   bool evaluated = false;               ///< whether the figures below were measured
@@ -94,6 +112,7 @@ struct OdometrySummary {
   /// drift_pct: final horizontal error / distance walked [%] (DESIGN.md); ATE after posyaw
   /// alignment, RPE over 1 m, yaw drift; distance_m is the ground truth's path length.
   TrajectoryErrors errors;
+  VioFrontEndSummary front_end;  ///< controller.odometry: vio only
 };
 
 /// One fault the supervisor detected (summary.json "fault_events"; stack/supervisor.h).

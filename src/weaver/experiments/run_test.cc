@@ -55,6 +55,16 @@ TEST(RunTest, NavigatesOnTheVisualInertialOdometryWithLittleDrift) {
     }
   }
   EXPECT_TRUE(frames_seen);
+  // The front end's per-frame figures: on the testbed's textured ground most features are
+  // tracked from frame to frame and most have a left-right match.
+  const VioFrontEndSummary& f = s.odometry.front_end;
+  ASSERT_TRUE(f.present);
+  EXPECT_GE(f.frames, 90u);
+  EXPECT_LT(f.blind_frames, f.frames / 10);
+  EXPECT_GT(f.features, 100.0);
+  EXPECT_GT(f.tracked, 0.5 * f.features);
+  EXPECT_GT(f.stereo_matched, 0.5);
+  EXPECT_LE(f.stereo_matched, 1.0);
 }
 
 TEST(RunTest, WalksOneMetreStraightOnFlatGround) {

@@ -170,6 +170,7 @@ const FrameFeatures& FeatureTracker::Track(const cv::Mat& left, const cv::Mat& r
   frame_.features.clear();
   frame_.stamp = stamp;
   frame_.tracked = frame_.detected = frame_.rejected = frame_.lost = frame_.stereo_rejected = 0;
+  frame_.stereo_ambiguous = frame_.stereo_no_round_trip = frame_.stereo_refine_failed = 0;
 
   const int min_side = 2 * config_.border_px + 2;
   const bool good = !left.empty() && !right.empty() && left.type() == CV_8UC1 &&
@@ -690,7 +691,10 @@ int FeatureTracker::ScanDisparity(const cv::Mat& left, const cv::Mat& right, con
   const int d0 = BestSad(left, right, u, v, r, lo_lr, hi_lr, -1, config_.stereo_uniqueness, &sad_);
   if (d0 == kNoRange) return -1;
   *attempted = true;
-  if (d0 < 0) return -1;
+  if (d0 < 0) {
+    ++frame_.stereo_ambiguous;
+    return -1;
+  }
   // Right to left from where it landed: the best match of that right patch must be the left
   // one (a left point whose match is out of the right view finds some other patch first).
   const int u_right = u - d0;
@@ -698,7 +702,10 @@ int FeatureTracker::ScanDisparity(const cv::Mat& left, const cv::Mat& right, con
   int lo_rl = lo, hi_rl = std::min(hi, d_fit_rl);
   PadToBlocks(d_min, d_fit_rl, &lo_rl, &hi_rl);
   const int d1 = BestSad(right, left, u_right, v, r, lo_rl, hi_rl, +1, 0.0, &sad_);
-  if (d1 < 0 || std::abs(d1 - d0) > 1) return -1;
+  if (d1 < 0 || std::abs(d1 - d0) > 1) {
+    ++frame_.stereo_no_round_trip;
+    return -1;
+  }
   return d0;
 }
 
@@ -715,6 +722,7 @@ void FeatureTracker::MatchStereo(const cv::Mat& left, const cv::Mat& right) {
     }
     if (!refiner_.SetTemplate(left, points_[i], half, AffinePatchRefiner::Model::kStereo)) {
       ++frame_.stereo_rejected;
+      ++frame_.stereo_refine_failed;
       continue;
     }
     PatchWarp warp;
@@ -733,6 +741,7 @@ void FeatureTracker::MatchStereo(const cv::Mat& left, const cv::Mat& right) {
       disparities_[i] = static_cast<float>(disparity);
     } else {
       ++frame_.stereo_rejected;
+      ++frame_.stereo_refine_failed;
     }
   }
 }

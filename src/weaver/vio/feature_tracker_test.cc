@@ -101,8 +101,38 @@ TEST(FeatureTracker, DisparitiesMatchThePlaneDepth) {
   EXPECT_GE(visible_matched, visible * 95 / 100);
   ASSERT_GT(with_disparity, 100);
   EXPECT_LT(std::sqrt(sum2 / with_disparity), 0.05);
-  // A feature without a disparity was refused by the stereo checks or had no room to scan.
+  // A feature without a disparity was refused by the stereo checks or had no room to scan;
+  // every refusal has one reason, and on this random texture few are ambiguities.
   EXPECT_LE(with_disparity + frame.stereo_rejected, static_cast<int>(frame.features.size()));
+  EXPECT_EQ(frame.stereo_rejected,
+            frame.stereo_ambiguous + frame.stereo_no_round_trip + frame.stereo_refine_failed);
+  EXPECT_LE(frame.stereo_ambiguous, static_cast<int>(frame.features.size()) / 10);  // 9 of 150
+}
+
+// A texture that repeats along the rows (a checkerboard of 8 px squares, period 16 px) seen
+// with a 20 px disparity: every shift by a period matches as well as the true one, so the
+// left-right scan cannot choose, and the refusals are counted as ambiguous.
+TEST(FeatureTracker, RepeatedTextureAlongTheRowsMakesStereoAmbiguous) {
+  const StereoRig rig;
+  cv::Mat left(rig.height, rig.width, CV_8UC1);
+  for (int y = 0; y < left.rows; ++y) {
+    for (int x = 0; x < left.cols; ++x) {
+      left.at<unsigned char>(y, x) = ((x / 8 + y / 8) % 2 == 0) ? 200 : 50;
+    }
+  }
+  constexpr int kDisparity = 20;
+  cv::Mat right(left.size(), CV_8UC1, cv::Scalar(50));
+  left(cv::Rect(kDisparity, 0, left.cols - kDisparity, left.rows))
+      .copyTo(right(cv::Rect(0, 0, left.cols - kDisparity, left.rows)));
+  FeatureTracker tracker(rig, FeatureTrackerConfig{});
+  const FrameFeatures& frame = tracker.Track(left, right, 0.0);
+  ASSERT_GT(frame.features.size(), 50u);
+  int matched = 0;
+  for (const FeatureObservation& f : frame.features) matched += f.disparity > 0.0 ? 1 : 0;
+  EXPECT_EQ(frame.stereo_rejected,
+            frame.stereo_ambiguous + frame.stereo_no_round_trip + frame.stereo_refine_failed);
+  EXPECT_GT(frame.stereo_ambiguous, static_cast<int>(frame.features.size()) / 2);
+  EXPECT_LT(matched, static_cast<int>(frame.features.size()) / 4);
 }
 
 TEST(FeatureTracker, TracksLandWhereTheHomographyMapsThem) {

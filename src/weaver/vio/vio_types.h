@@ -61,8 +61,11 @@ struct FrameFeatures {
   int rejected = 0;  ///< tracks dropped as outliers in this frame (patch checks, RANSAC)
   int lost = 0;      ///< tracks KLT lost (no convergence, forward-backward, left the image)
   /// Left-right matches refused by the stereo checks (row, disparity range, round trip,
-  /// uniqueness, shape); those features stay, with disparity <= 0.
+  /// uniqueness, shape); those features stay, with disparity <= 0. The sum of the three below.
   int stereo_rejected = 0;
+  int stereo_ambiguous = 0;      ///< best SAD along the row not unique (repeated texture)
+  int stereo_no_round_trip = 0;  ///< the right patch's best match is another left patch
+  int stereo_refine_failed = 0;  ///< sub-pixel refinement failed (correlation, shape, row)
 };
 
 /// Navigation state of B: pose, velocity, and the IMU biases.
@@ -86,8 +89,16 @@ struct VioCounters {
   std::uint64_t tracking_losses = 0;    ///< transitions from tracking to blind
   std::uint64_t features_tracked = 0;   ///< sum over frames of features carried over
   std::uint64_t features_rejected = 0;  ///< sum over frames of outliers dropped
-  double frame_ms_sum = 0.0;            ///< wall time of ProcessFrame, summed [ms]
-  double frame_ms_max = 0.0;            ///< its maximum [ms]
+  std::uint64_t features_detected = 0;  ///< sum over frames of new features
+  std::uint64_t features_lost = 0;      ///< sum over frames of tracks KLT lost
+  std::uint64_t features = 0;           ///< sum over frames of features handed on
+  std::uint64_t stereo_matched = 0;     ///< of those, with a left-right match
+  /// Sums over frames of FrameFeatures' refused left-right matches, by reason.
+  std::uint64_t stereo_ambiguous = 0;
+  std::uint64_t stereo_no_round_trip = 0;
+  std::uint64_t stereo_refine_failed = 0;
+  double frame_ms_sum = 0.0;  ///< wall time of ProcessFrame, summed [ms]
+  double frame_ms_max = 0.0;  ///< its maximum [ms]
 };
 
 }  // namespace weaver::vio

@@ -110,6 +110,14 @@ EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
   ++counters_.frames;
   counters_.features_tracked += static_cast<std::uint64_t>(features.tracked);
   counters_.features_rejected += static_cast<std::uint64_t>(features.rejected);
+  counters_.features_detected += static_cast<std::uint64_t>(features.detected);
+  counters_.features_lost += static_cast<std::uint64_t>(features.lost);
+  counters_.features += features.features.size();
+  for (const FeatureObservation& f : features.features)
+    counters_.stereo_matched += f.disparity > 0.0;
+  counters_.stereo_ambiguous += static_cast<std::uint64_t>(features.stereo_ambiguous);
+  counters_.stereo_no_round_trip += static_cast<std::uint64_t>(features.stereo_no_round_trip);
+  counters_.stereo_refine_failed += static_cast<std::uint64_t>(features.stereo_refine_failed);
   last_frame_stamp_ = stamp;
   const bool was_tracking = tracking_;
   switch (status) {
