@@ -234,6 +234,32 @@ PY
     grep -q '"mode": "non-adaptive"' "$tmp/v/runs/aligned-seed1/summary.json" || fail "default mode"
     grep -q 'start_xy=\[0.5,0.0\]' "$tmp/v/manifest.json" || fail "list value split at its comma"
     grep -q "Segments crossed" "$tmp/v/report.html" || fail "no crossed-segments table"
+    # Contact timing per segment, and the traverse analysis over the experiment's runs.
+    python3 - "$tmp/v/runs/aligned-seed1/summary.json" <<'PY' || fail "contact_timing contract"
+import json, sys
+s = json.load(open(sys.argv[1]))
+for seg in s["physics"]["segments"] + [s["physics"]["total"]]:
+    c = seg["contact_timing"]
+    for k in ["late_liftoff", "early_touchdown", "late_touchdown", "early_liftoff"]:
+        assert 0.0 <= c[k] <= 1.0, (seg["name"], k, c[k])
+PY
+    python3 "$src/scripts/traverse-analysis" "$tmp/v" --json "$tmp/traverse.json" > "$tmp/traverse.md" ||
+      fail "traverse-analysis: $(cat "$tmp/traverse.md")"
+    grep -q "^### aligned" "$tmp/traverse.md" || fail "traverse-analysis: no aligned table"
+    grep -q "^### vertical" "$tmp/traverse.md" || fail "traverse-analysis: no vertical table"
+    python3 - "$tmp/traverse.json" <<'PY' || fail "traverse-analysis JSON"
+import json, math, sys
+t = json.load(open(sys.argv[1]))
+assert set(t) == {"aligned", "vertical"}, list(t)
+for name, segs in t.items():
+    assert segs, name
+    for seg, row in segs.items():
+        assert row["runs"] == 1, (name, seg, row)
+        assert all(math.isfinite(x) for x in row["contact_timing_pct"]), (name, seg, row)
+PY
+    mkdir -p "$tmp/empty/runs"
+    expect_exit 2 python3 "$src/scripts/traverse-analysis" "$tmp/empty"
+    expect_err "no runs with summary.json"
     ;;
   calibrate_fits_shipped_tuples)
     expect_exit 0 "$weaver" calibrate --data "$src/config/calibration_tuples.csv" --out "$tmp/coeffs.yaml"
