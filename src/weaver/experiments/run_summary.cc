@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 namespace weaver::experiments {
 
@@ -75,18 +76,15 @@ json OdometryToJson(const OdometrySummary& o) {
             {"rpe_by_length", rpe_by_length}};
   if (!o.note.empty()) j["note"] = o.note;
   if (o.front_end.present) {
-    const VioFrontEndSummary& f = o.front_end;
-    j["front_end"] = {{"frames", f.frames},
-                      {"blind_frames", f.blind_frames},
-                      {"features_per_frame", Num(f.features)},
-                      {"tracked_per_frame", Num(f.tracked)},
-                      {"detected_per_frame", Num(f.detected)},
-                      {"lost_per_frame", Num(f.lost)},
-                      {"rejected_per_frame", Num(f.rejected)},
-                      {"stereo_matched_share", Num(f.stereo_matched)},
-                      {"stereo_ambiguous_per_frame", Num(f.stereo_ambiguous)},
-                      {"stereo_no_round_trip_per_frame", Num(f.stereo_no_round_trip)},
-                      {"stereo_refine_failed_per_frame", Num(f.stereo_refine_failed)}};
+    json f = json::object();
+    VioFrontEndSummary::VisitFields(o.front_end, [&f](const char* name, const auto& value) {
+      if constexpr (std::is_floating_point_v<std::decay_t<decltype(value)>>) {
+        f[name] = Num(value);
+      } else {
+        f[name] = value;
+      }
+    });
+    j["front_end"] = f;
   }
   return j;
 }
@@ -100,19 +98,15 @@ OdometrySummary OdometryFromJson(const json& j) {
   o.note = j.value("note", "");
   if (j.contains("front_end")) {
     const json& f = j["front_end"];
-    VioFrontEndSummary& v = o.front_end;
-    v.present = true;
-    v.frames = f.value("frames", std::uint64_t{0});
-    v.blind_frames = f.value("blind_frames", std::uint64_t{0});
-    v.features = NumOr(f, "features_per_frame");
-    v.tracked = NumOr(f, "tracked_per_frame");
-    v.detected = NumOr(f, "detected_per_frame");
-    v.lost = NumOr(f, "lost_per_frame");
-    v.rejected = NumOr(f, "rejected_per_frame");
-    v.stereo_matched = NumOr(f, "stereo_matched_share");
-    v.stereo_ambiguous = NumOr(f, "stereo_ambiguous_per_frame");
-    v.stereo_no_round_trip = NumOr(f, "stereo_no_round_trip_per_frame");
-    v.stereo_refine_failed = NumOr(f, "stereo_refine_failed_per_frame");
+    o.front_end.present = true;
+    VioFrontEndSummary::VisitFields(o.front_end, [&f](const char* name, auto& value) {
+      using T = std::decay_t<decltype(value)>;
+      if constexpr (std::is_floating_point_v<T>) {
+        value = NumOr(f, name);
+      } else {
+        value = f.value(name, T{0});
+      }
+    });
   }
   e.samples = j.value("samples", 0);
   e.distance_m = NumOr(j, "distance_m");

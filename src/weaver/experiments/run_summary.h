@@ -103,6 +103,23 @@ struct VioFrontEndSummary {
   double stereo_ambiguous = 0.0;
   double stereo_no_round_trip = 0.0;
   double stereo_refine_failed = 0.0;
+
+  /// The single field list of summary.json odometry.front_end (names are part of the JSON
+  /// contract): `v(name, field)` for each figure.
+  template <class Self, class V>
+  static void VisitFields(Self& self, V&& v) {
+    v("frames", self.frames);
+    v("blind_frames", self.blind_frames);
+    v("features_per_frame", self.features);
+    v("tracked_per_frame", self.tracked);
+    v("detected_per_frame", self.detected);
+    v("lost_per_frame", self.lost);
+    v("rejected_per_frame", self.rejected);
+    v("stereo_matched_share", self.stereo_matched);
+    v("stereo_ambiguous_per_frame", self.stereo_ambiguous);
+    v("stereo_no_round_trip_per_frame", self.stereo_no_round_trip);
+    v("stereo_refine_failed_per_frame", self.stereo_refine_failed);
+  }
 };
 
 struct OdometrySummary {

@@ -668,8 +668,7 @@ void FeatureTracker::AddCandidatesRoundRobin() {
 }
 
 int FeatureTracker::ScanDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& p,
-                                  float prior, bool* attempted) {
-  *attempted = false;
+                                  float prior) {
   const int r = config_.stereo_patch_px / 2;
   const int u = static_cast<int>(std::lround(p.x));
   const int v = static_cast<int>(std::lround(p.y));
@@ -689,8 +688,7 @@ int FeatureTracker::ScanDisparity(const cv::Mat& left, const cv::Mat& right, con
   int lo_lr = lo, hi_lr = std::min(hi, d_fit);
   PadToBlocks(d_min, d_fit, &lo_lr, &hi_lr);
   const int d0 = BestSad(left, right, u, v, r, lo_lr, hi_lr, -1, config_.stereo_uniqueness, &sad_);
-  if (d0 == kNoRange) return -1;
-  *attempted = true;
+  if (d0 == kNoRange) return -1;  // no room to scan: not a refusal
   if (d0 < 0) {
     ++frame_.stereo_ambiguous;
     return -1;
@@ -714,14 +712,9 @@ void FeatureTracker::MatchStereo(const cv::Mat& left, const cv::Mat& right) {
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const float prior = disparities_[i];
     disparities_[i] = -1.0f;
-    bool attempted = false;
-    const int d0 = ScanDisparity(left, right, points_[i], prior, &attempted);
-    if (d0 < 0) {
-      if (attempted) ++frame_.stereo_rejected;
-      continue;
-    }
+    const int d0 = ScanDisparity(left, right, points_[i], prior);
+    if (d0 < 0) continue;
     if (!refiner_.SetTemplate(left, points_[i], half, AffinePatchRefiner::Model::kStereo)) {
-      ++frame_.stereo_rejected;
       ++frame_.stereo_refine_failed;
       continue;
     }
@@ -740,10 +733,11 @@ void FeatureTracker::MatchStereo(const cv::Mat& left, const cv::Mat& right) {
     if (ok) {
       disparities_[i] = static_cast<float>(disparity);
     } else {
-      ++frame_.stereo_rejected;
       ++frame_.stereo_refine_failed;
     }
   }
+  frame_.stereo_rejected =
+      frame_.stereo_ambiguous + frame_.stereo_no_round_trip + frame_.stereo_refine_failed;
 }
 
 void FeatureTracker::WriteFrame(double stamp) {

@@ -115,10 +115,10 @@ class FeatureTracker {
   /// Takes one corner per cell and round until max_features or no cell has a free corner.
   void AddCandidatesRoundRobin();
   void MatchStereo(const cv::Mat& left, const cv::Mat& right);
-  /// Integer disparity of the best SAD match of the patch at `p` along its row, or -1.
-  /// `attempted` is false when the patch or the search range does not fit the image.
-  int ScanDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& p, float prior,
-                    bool* attempted);
+  /// Integer disparity of the best SAD match of the patch at `p` along its row, or -1. A
+  /// refusal is counted by its reason in frame_; a patch or search range that does not fit the
+  /// image is not a refusal.
+  int ScanDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& p, float prior);
   void WriteFrame(double stamp);
 
   StereoRig rig_;

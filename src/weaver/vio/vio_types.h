@@ -61,7 +61,7 @@ struct FrameFeatures {
   int rejected = 0;  ///< tracks dropped as outliers in this frame (patch checks, RANSAC)
   int lost = 0;      ///< tracks KLT lost (no convergence, forward-backward, left the image)
   /// Left-right matches refused by the stereo checks (row, disparity range, round trip,
-  /// uniqueness, shape); those features stay, with disparity <= 0. The sum of the three below.
+  /// uniqueness, shape); those features stay, with disparity <= 0. The sum of the reasons below.
   int stereo_rejected = 0;
   int stereo_ambiguous = 0;      ///< best SAD along the row not unique (repeated texture)
   int stereo_no_round_trip = 0;  ///< the right patch's best match is another left patch
