@@ -96,7 +96,8 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
                   const std::string& name) {
   double distance = 0.0, toe = 0.0, stumbles = 0.0;
   int trips = 0;
-  std::vector<double> slip, limit, torque, lost, power[9], timing[4];
+  std::vector<double> slip, limit, torque, lost;
+  std::map<std::string, std::vector<double>> timing, power;  // per field of the structs
   for (const auto& r : runs) {
     if (r.mode != mode || !r.summary || r.summary->physics.empty()) continue;
     const SegmentPhysics* p = name == "total" ? &r.summary->physics_total : nullptr;
@@ -112,20 +113,19 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
     limit.push_back(p->torque_limit_share);
     torque.push_back(p->joint_torque_rms);
     lost.push_back(p->speed_lost);
-    const ContactTiming& c = p->contact_timing;
-    const double shares[4] = {c.late_liftoff, c.early_touchdown, c.late_touchdown, c.early_liftoff};
-    for (int i = 0; i < 4; ++i) timing[i].push_back(shares[i]);
-    const PowerTerms& w = p->power_w;
-    const double terms[9] = {w.computers,  w.peripherals, w.electronics, w.copper, w.gear,
-                             w.mechanical, w.absorbed,    w.regulator,   w.total};
-    for (int i = 0; i < 9; ++i) power[i].push_back(terms[i]);
+    ContactTiming::VisitFields(p->contact_timing,
+                               [&](const char* key, double v) { timing[key].push_back(v); });
+    PowerTerms::VisitFields(p->power_w,
+                            [&](const char* key, double v) { power[key].push_back(v); });
   }
   if (slip.empty()) return nullptr;
   const double per_m = distance > 0.0 ? 1.0 / distance : std::nan("");
-  static const char* kTerms[9] = {"computers",  "peripherals", "electronics", "copper", "gear",
-                                  "mechanical", "absorbed",    "regulator",   "total"};
-  json w = json::object();
-  for (int i = 0; i < 9; ++i) w[kTerms[i]] = Num(ComputeMeanStd(power[i]).mean);
+  // Means over runs, field by field.
+  const auto means = [](std::map<std::string, std::vector<double>>& by_key) {
+    json out = json::object();
+    for (auto& [key, values] : by_key) out[key] = Num(ComputeMeanStd(values).mean);
+    return out;
+  };
   return {{"runs", static_cast<int>(slip.size())},
           {"toe_strikes_per_m", Num(toe * per_m)},
           {"stumbles_per_m", Num(stumbles * per_m)},
@@ -135,12 +135,8 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
           {"joint_torque_rms", Num(ComputeMeanStd(torque).mean)},
           {"joint_torque_rms_std", Num(ComputeMeanStd(torque).std)},
           {"speed_lost", Num(ComputeMeanStd(lost).mean)},
-          {"contact_timing",
-           {{"late_liftoff", Num(ComputeMeanStd(timing[0]).mean)},
-            {"early_touchdown", Num(ComputeMeanStd(timing[1]).mean)},
-            {"late_touchdown", Num(ComputeMeanStd(timing[2]).mean)},
-            {"early_liftoff", Num(ComputeMeanStd(timing[3]).mean)}}},
-          {"power_w", w}};
+          {"contact_timing", means(timing)},
+          {"power_w", means(power)}};
 }
 
 /// Per-segment statistics of one mode's finished runs, keyed by segment name.

@@ -126,9 +126,21 @@ OdometrySummary OdometryFromJson(const json& j) {
   return o;
 }
 
+// An object of the fields of `fields` (a struct with a static VisitFields).
+template <class T>
+json FieldsToJson(const T& fields) {
+  json out = json::object();
+  T::VisitFields(fields, [&out](const char* name, double value) { out[name] = Num(value); });
+  return out;
+}
+
+// Reads the fields of `fields` from `j`; a missing key reads as `missing`.
+template <class T>
+void FieldsFromJson(const json& j, double missing, T& fields) {
+  T::VisitFields(fields, [&](const char* name, double& value) { value = NumOr(j, name, missing); });
+}
+
 json PhysicsToJson(const SegmentPhysics& p) {
-  const PowerTerms& w = p.power_w;
-  const ContactTiming& c = p.contact_timing;
   json torque = json::object();
   for (std::size_t i = 0; i < kJointsPerLeg; ++i) {
     const JointTorque& t = p.torque_by_joint[i];
@@ -146,22 +158,9 @@ json PhysicsToJson(const SegmentPhysics& p) {
           {"distance_m", Num(p.distance_m)},
           {"time_s", Num(p.time_s)},
           {"stance_time_s", Num(p.stance_time_s)},
-          {"contact_timing",
-           {{"late_liftoff", Num(c.late_liftoff)},
-            {"early_touchdown", Num(c.early_touchdown)},
-            {"late_touchdown", Num(c.late_touchdown)},
-            {"early_liftoff", Num(c.early_liftoff)}}},
+          {"contact_timing", FieldsToJson(p.contact_timing)},
           {"torque_by_joint", torque},
-          {"power_w",
-           {{"computers", Num(w.computers)},
-            {"peripherals", Num(w.peripherals)},
-            {"electronics", Num(w.electronics)},
-            {"copper", Num(w.copper)},
-            {"gear", Num(w.gear)},
-            {"mechanical", Num(w.mechanical)},
-            {"absorbed", Num(w.absorbed)},
-            {"regulator", Num(w.regulator)},
-            {"total", Num(w.total)}}}};
+          {"power_w", FieldsToJson(p.power_w)}};
 }
 
 SegmentPhysics PhysicsFromJson(const json& j) {
@@ -179,11 +178,7 @@ SegmentPhysics PhysicsFromJson(const json& j) {
   p.time_s = NumOr(j, "time_s", 0.0);
   p.stance_time_s = NumOr(j, "stance_time_s", 0.0);
   // Summaries written before the contact timing have none (zeros).
-  if (j.contains("contact_timing")) {
-    const json& c = j["contact_timing"];
-    p.contact_timing = {NumOr(c, "late_liftoff", 0.0), NumOr(c, "early_touchdown", 0.0),
-                        NumOr(c, "late_touchdown", 0.0), NumOr(c, "early_liftoff", 0.0)};
-  }
+  if (j.contains("contact_timing")) FieldsFromJson(j["contact_timing"], 0.0, p.contact_timing);
   // Summaries written before issue 12's per-joint torques have none (zeros).
   if (j.contains("torque_by_joint")) {
     for (std::size_t i = 0; i < kJointsPerLeg; ++i) {
@@ -192,19 +187,7 @@ SegmentPhysics PhysicsFromJson(const json& j) {
       p.torque_by_joint[i] = {NumOr(t, "mean", 0.0), NumOr(t, "rms", 0.0), NumOr(t, "peak", 0.0)};
     }
   }
-  if (j.contains("power_w")) {
-    const json& w = j["power_w"];
-    PowerTerms& t = p.power_w;
-    t.computers = NumOr(w, "computers");
-    t.peripherals = NumOr(w, "peripherals");
-    t.electronics = NumOr(w, "electronics");
-    t.copper = NumOr(w, "copper");
-    t.gear = NumOr(w, "gear");
-    t.mechanical = NumOr(w, "mechanical");
-    t.absorbed = NumOr(w, "absorbed");
-    t.regulator = NumOr(w, "regulator");
-    t.total = NumOr(w, "total");
-  }
+  if (j.contains("power_w")) FieldsFromJson(j["power_w"], std::nan(""), p.power_w);
   return p;
 }
 

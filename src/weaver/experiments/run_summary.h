@@ -29,6 +29,21 @@ struct PowerTerms {
   double absorbed = 0.0;     ///< losses paid by the load while braking (subtracted)
   double regulator = 0.0;    ///< DC-DC conversion loss of the servo supply
   double total = 0.0;        ///< at the battery
+
+  /// The single field list of the terms (summary.json and experiment.json "power_w"):
+  /// `v(name, field)` for each term.
+  template <class Self, class V>
+  static void VisitFields(Self& self, V&& v) {
+    v("computers", self.computers);
+    v("peripherals", self.peripherals);
+    v("electronics", self.electronics);
+    v("copper", self.copper);
+    v("gear", self.gear);
+    v("mechanical", self.mechanical);
+    v("absorbed", self.absorbed);
+    v("regulator", self.regulator);
+    v("total", self.total);
+  }
 };
 
 /// Delivered torque of one joint type (the six servos of a JointId together) over a segment.
@@ -44,6 +59,15 @@ struct ContactTiming {
   double early_touchdown = 0.0;  ///< of swing time: second half, foot already in contact
   double late_touchdown = 0.0;   ///< of stance time: first half, no contact yet
   double early_liftoff = 0.0;    ///< of stance time: second half, contact already lost
+
+  /// The single field list of the shares (summary.json and experiment.json "contact_timing").
+  template <class Self, class V>
+  static void VisitFields(Self& self, V&& v) {
+    v("late_liftoff", self.late_liftoff);
+    v("early_touchdown", self.early_touchdown);
+    v("late_touchdown", self.late_touchdown);
+    v("early_liftoff", self.early_liftoff);
+  }
 };
 
 /// Simulator diagnostics of one segment or of the whole run (issue 9 item 6; criteria in
