@@ -180,8 +180,14 @@ case "$case_name" in
     start_emulator --servos 30 --buses 2 --scenario "$data/flat_1m.yaml" --seed 4 --out "$tmp/emu"
     grep -qF "MuJoCo simulation of the robot on 'flat_1m'" "$tmp/emu.json" || fail "no simulator"
     imu=$(sed -n 's/.*"imu":"\([^"]*\)".*/\1/p' "$tmp/emu.json")
-    expect_exit 0 "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" --hardware "$tmp/hw.yaml" \
-      --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/walk"
+    "$weaver" robot --bus0 "$bus0" --bus1 "$bus1" --imu "$imu" --hardware "$tmp/hw.yaml" \
+      --scenario "$data/flat_1m.yaml" --mode proprioceptive --max-time 40 --out "$tmp/walk" \
+      > "$tmp/out" 2> "$tmp/err"
+    got=$?
+    # On a failure, say why the robot stopped (the summary's outcome, message and safe stop).
+    [ "$got" -eq 0 ] || { cat "$tmp/out" "$tmp/err"
+      grep -E '"(outcome|message|reason|detection)"' "$tmp/walk/summary.json" 2>/dev/null
+      fail "robot: exit code $got, expected 0"; }
     grep -q '"outcome": "finished"' "$tmp/walk/summary.json" ||
       fail "robot did not finish: $(cat "$tmp/walk/summary.json")"
     kill -INT "$emu_pid"; wait "$emu_pid"; emu_pid=""
