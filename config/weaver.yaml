@@ -268,6 +268,7 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
   max_blind_time: 60.0                    # [s] blind or without frames this long: odometry lost (chosen)
   blind_after: 1.0                        # [s] no tracking frame this long: blind (chosen)
   correction_time: 0.5                    # [s] time constant of a fix gliding into the pose (chosen)
+  correct_when_blind: true                # frames with too few features correct the pose (chosen)
 
 sim:  # MuJoCo simulation of the robot, sensors and power
   physics:  # MuJoCo settings

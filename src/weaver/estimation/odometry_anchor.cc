@@ -38,11 +38,20 @@ PlanarCorrection CorrectionBetween(const PoseEstimate& base, const PoseEstimate&
 void OdometryAnchor::Reset() {
   current_ = PlanarCorrection{};
   target_ = PlanarCorrection{};
+  link_ = PlanarCorrection{};
+  linked_ = false;
+  relink_ = false;
 }
 
 bool OdometryAnchor::Correct(const PoseEstimate& base_at_fix, const PoseEstimate& fix) {
   if (!fix.valid || !base_at_fix.valid || !Finite(fix) || !Finite(base_at_fix)) return false;
-  target_ = CorrectionBetween(base_at_fix, fix);
+  if (relink_) {
+    link_ = CorrectionBetween(fix, ApplyCorrection(target_, base_at_fix));
+    linked_ = true;
+    relink_ = false;
+  }
+  // Unlinked, the fix is taken as it is (not through an identity link: WrapToPi rounds).
+  target_ = CorrectionBetween(base_at_fix, linked_ ? ApplyCorrection(link_, fix) : fix);
   return true;
 }
 

@@ -7,6 +7,12 @@
 /// the tick the fix belongs to; the correction (d, dyaw) then moves towards the one that
 /// matches it, a share dt / correction_time per tick. So a fix never makes the path follower's
 /// input jump, however large it is (after a tracking loss, say): the pose glides over.
+///
+/// Relink() says that the slow estimator's fixes have lost their reference for a while (its
+/// camera went blind, so its pose ran on inertial data alone). The next fix then moves nothing:
+/// it is linked to where the fused pose is heading, and only the estimator's motion from that
+/// fix on corrects the pose (fix' = L fix, with L = the correction mapping that fix onto the
+/// target's fused pose).
 
 #include "weaver/estimation/odometry.h"
 
@@ -30,11 +36,13 @@ class OdometryAnchor {
   /// `correction_time`: time constant of the glide towards a fix [s] (> 0).
   explicit OdometryAnchor(double correction_time) : correction_time_(correction_time) {}
 
-  /// Forgets every correction (identity).
+  /// Forgets every correction and link (identity).
   void Reset();
   /// A fix: the slow estimator's pose `fix` for the tick at which the base odometry said
   /// `base_at_fix`. Invalid or non-finite fixes are ignored (returns false).
   bool Correct(const PoseEstimate& base_at_fix, const PoseEstimate& fix);
+  /// The fixes lost their reference: the next valid fix is linked, not followed (file comment).
+  void Relink() { relink_ = true; }
   /// The fused pose of this tick's `base`; advances the glide by `dt` [s].
   PoseEstimate Apply(const PoseEstimate& base, double dt);
 
@@ -47,6 +55,9 @@ class OdometryAnchor {
   double correction_time_;
   PlanarCorrection current_;
   PlanarCorrection target_;
+  PlanarCorrection link_;  ///< maps a fix onto the fused pose it stands for (L)
+  bool linked_ = false;    ///< link_ is in use (a Relink has been followed by a fix)
+  bool relink_ = false;
 };
 
 }  // namespace weaver::estimation

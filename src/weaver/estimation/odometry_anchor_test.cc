@@ -95,5 +95,36 @@ TEST(OdometryAnchorTest, ResetForgetsTheCorrection) {
   EXPECT_EQ(anchor.target().dyaw, 0.0);
 }
 
+// After Relink the next fix is linked, not followed: the target stays where it was, and the
+// fixes after it move the pose by the estimator's own motion since that fix (turned by the
+// link's yaw), not to where the estimator says it is.
+TEST(OdometryAnchorTest, AfterRelinkOnlyTheFixesMotionCorrects) {
+  OdometryAnchor anchor(0.5);
+  // A first correction: the truth was 0.2 m to the left of the base.
+  ASSERT_TRUE(anchor.Correct(Pose(1.0, 0.0, 0.1, 0.0), Pose(1.0, 0.2, 0.1, 0.0)));
+  const PlanarCorrection before = anchor.target();
+  anchor.Relink();
+  // Blind, the estimator ran off: it says (5, -3) heading 1 rad where the base says (2, 0).
+  const PoseEstimate base1 = Pose(2.0, 0.0, 0.1, 0.0);
+  ASSERT_TRUE(anchor.Correct(base1, Pose(5.0, -3.0, 0.1, 1.0)));
+  EXPECT_LT((anchor.target().d - before.d).norm(), kExact);
+  EXPECT_NEAR(anchor.target().dyaw, before.dyaw, kExact);
+  // Then it moves 1 m along its own heading and turns 0.1 rad, while the base moves 1 m along
+  // x without turning: the fused pose is the linked one, (2, 0.2) heading 0, advanced by that.
+  const PoseEstimate base2 = Pose(3.0, 0.0, 0.1, 0.0);
+  ASSERT_TRUE(anchor.Correct(base2, Pose(5.0 + std::cos(1.0), -3.0 + std::sin(1.0), 0.1, 1.1)));
+  const PoseEstimate fused = ApplyCorrection(anchor.target(), base2);
+  EXPECT_NEAR(fused.p_WB.x(), 3.0, 1e-12);
+  EXPECT_NEAR(fused.p_WB.y(), 0.2, 1e-12);
+  EXPECT_NEAR(fused.yaw, 0.1, 1e-12);
+  // Reset forgets the link: a fix is followed to where it says again.
+  anchor.Reset();
+  ASSERT_TRUE(anchor.Correct(base2, Pose(5.0, -3.0, 0.1, 1.0)));
+  const PoseEstimate followed = ApplyCorrection(anchor.target(), base2);
+  EXPECT_NEAR(followed.p_WB.x(), 5.0, 1e-12);
+  EXPECT_NEAR(followed.p_WB.y(), -3.0, 1e-12);
+  EXPECT_NEAR(followed.yaw, 1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace weaver::estimation

@@ -125,11 +125,16 @@ bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& le
       status == vio::EstimatorStatus::kRejected) {
     return false;
   }
+  if (status == vio::EstimatorStatus::kVisionLost && !config_.correct_when_blind) {
+    // The window runs on the IMU and the legs alone: the legs carry the pose, and the next
+    // frame that tracks is linked to where they brought it.
+    anchor_.Relink();
+    return false;
+  }
   const vio::NavState& s = odometry_->state();
   estimation::PoseEstimate fix = leg_pose;
   fix.p_WB = s.p_WB;
-  const RollPitchYaw rpy = ToRollPitchYaw(s.q_WB.toRotationMatrix());
-  fix.yaw = rpy.yaw;
+  fix.yaw = ToRollPitchYaw(s.q_WB.toRotationMatrix()).yaw;
   fix.stamp = frame.stamp;
   return anchor_.Correct(leg_pose, fix);
 }

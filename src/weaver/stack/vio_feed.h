@@ -8,6 +8,10 @@
 ///          the navigation pose is the leg-inertial pose under the OdometryAnchor's correction.
 ///   frame: the RGB pair is converted to gray and run through the odometry; its pose of B at
 ///          the frame corrects the anchor against the leg-inertial pose of the same tick.
+///          With vio.correct_when_blind off, a frame with too few features corrects nothing:
+///          the legs carry the pose through a blind spell, and the next frame that tracks is
+///          linked to the pose the legs reached (OdometryAnchor::Relink), so that only the
+///          window's motion between tracking frames moves the pose.
 ///
 /// The tick side allocates nothing and throws nothing.
 

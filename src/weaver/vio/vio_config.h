@@ -93,6 +93,12 @@ struct VioConfig {
   /// (estimation/odometry_anchor.h). Chosen: two and a half 5 Hz frame periods, so the path
   /// follower sees no steps.
   double correction_time = 0.5;
+  /// Whether a frame with too few features (the window ran on the IMU and the legs alone)
+  /// still corrects the navigation pose. Off: through a blind spell the legs carry the pose,
+  /// and the next frame that tracks is linked to where they brought it (an ablation). On
+  /// (chosen): on the grass course the robot stalls in the grass while its legs keep stepping,
+  /// and legs alone then run metres ahead of the truth (docs/vio.md).
+  bool correct_when_blind = true;
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -109,6 +115,8 @@ struct VioConfig {
             {"s", {0.01, 60.0}, "no tracking frame this long: blind (chosen)"});
     v.Field("correction_time", correction_time,
             {"s", {0.001, 60.0}, "time constant of a fix gliding into the pose (chosen)"});
+    v.Field("correct_when_blind", correct_when_blind,
+            {"-", {}, "frames with too few features correct the pose (chosen)"});
   }
 };
 
