@@ -34,6 +34,14 @@ if(TARGET weaver)
   endforeach()
 endif()
 
+# scripts/make-results-doc: sections carried over from the previous docs/results.md (--carry).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME scripts.results_doc
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/results_doc_test.py)
+  set_tests_properties(scripts.results_doc PROPERTIES LABELS unit TIMEOUT 60)
+endif()
+
 # The browser viewer (issue 15): the JS recording reader (node's test runner) and the page in
 # headless chromium after a short run. The browser test reports "skipped" when chromium is absent.
 find_program(WEAVER_NODE_FOR_TESTS node)

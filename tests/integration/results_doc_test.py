@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""scripts/make-results-doc: sections carried over from the previous file (--carry) and its
+errors, on a small hand-made results file. Standard library only; run by ctest (label unit)."""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                      "make-results-doc")
+
+PREVIOUS = """# Results: simulation vs paper
+
+## 4c. Foot orientation on slopes (issue 12, sec 3.2)
+
+Command: `weaver experiment --scenario slopes ...`.
+
+| segment | aligned CoT |
+|---|---|
+| up10 | 18.01 ± 0.26 |
+
+## 4d. Faults: detection and response (issue 14)
+
+Not run.
+
+## 8. Differences from the paper and why
+
+<!-- differences:begin -->
+- hand-written
+<!-- differences:end -->
+"""
+
+
+def run(*args):
+    return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True)
+
+
+class CarryTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.dir.name, "results.md")
+        with open(self.out, "w", encoding="utf-8") as fh:
+            fh.write(PREVIOUS)
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def read(self):
+        with open(self.out, encoding="utf-8") as fh:
+            return fh.read()
+
+    def section(self, text, head):
+        i = text.index(head)
+        j = text.find("\n## ", i + 1)
+        return text[i:j if j >= 0 else len(text)]
+
+    def test_carried_section_is_kept_and_marked_once(self):
+        for _ in range(2):  # a second regeneration must not mark it twice
+            r = run("--carry", "slopes", "--out", self.out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+        text = self.read()
+        slopes = self.section(text, "## 4c.")
+        self.assertIn("| up10 | 18.01 ± 0.26 |", slopes)
+        self.assertEqual(slopes.count("Carried over unchanged"), 1)
+        self.assertIn("--carry slopes", text.split("## 4c.")[0])  # in the regenerate command
+        self.assertIn("- hand-written", text)
+        # Faults were not carried: regenerated from nothing, so "not run", and not marked.
+        self.assertNotIn("Carried over", self.section(text, "## 4d."))
+
+    def test_carry_of_a_missing_section_is_an_error_naming_it(self):
+        r = run("--carry", "calibration", "--out", self.out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("## 7.", r.stderr)
+        self.assertEqual(self.read(), PREVIOUS)  # nothing overwritten
+
+    def test_carry_and_input_together_is_an_error(self):
+        r = run("--carry", "slopes", "--slopes", self.dir.name, "--out", self.out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--carry slopes", r.stderr)
+
+    def test_unknown_section_is_an_error(self):
+        r = run("--carry", "grass", "--out", self.out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("grass", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
