@@ -200,9 +200,9 @@ proprioceptive:  # proprioceptive terrain perception (14)-(18), Algorithm 1
 adaptation:  # adaptation (19)-(22), Table 2, sec 4.3.4 modes
   mode: combined                          # adaptation approach (sec 4.3.4) (non-adaptive|exteroceptive|proprioceptive|combined)
   sigma_r: 0.5                            # roughness error threshold |r_e - r_p| of (19)
-  b: [8234.49916752, 142618.652534, -1268423.05592, 2062057.97508]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)
-  c: [0.936888945515, -2.47285376097, 4.33407391244]  # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)
-  d: [0.0922304835126, 1.12775806794, -0.327447665364]  # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)
+  b: [11321.9317167, -96328.7335457, 276640.828106, -251486.674427]  # [N/m] (20) c_virt = b0 + b1 r + b2 r^2 + b3 r^3 (fitted: scripts/calibrate-adaptation)
+  c: [1.19890426205, -3.71205917742, 6.91595545188]  # [Hz] (21) f_stride = c0 + c1 r + c2 r^2 (fitted: scripts/calibrate-adaptation)
+  d: [0.0664152568782, -0.0972107015596, 0.194395379231]  # [m] (22) h_stride = d0 + d1 h_e + d2 r + h_p (fitted: scripts/calibrate-adaptation)
   c_virt_min: 750.0                       # [N/m] virtual stiffness lower bound (Table 2)
   c_virt_max: 70340.0                     # [N/m] virtual stiffness upper bound (Table 2)
   c_virt_const: 1060.0                    # [N/m] non-adaptive virtual stiffness (Table 2)

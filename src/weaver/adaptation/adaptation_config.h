@@ -27,16 +27,17 @@ inline constexpr std::array<const char*, 4> kAdaptationModeNames = {"non-adaptiv
 /// calibration course, trips no servo, stumbles and moves the body no more than the Table 2
 /// set; ties within one standard error go to the more conservative set; coordinate descent over
 /// the Table 2 ranges, f_stride every 0.1 Hz), on scenarios/calibration/ with the terrain side
-/// read by the walking robot. Tuples: config/calibration_tuples.csv; `weaver calibrate` fits
-/// them. Four courses gave a tuple (flat 0.9 Hz, slope 0.6, rough_low 0.7, rough_high 0.7); no
-/// set crossed every draw of the blocks course, which gave none (docs/results.md).
+/// read by the walking robot, on Coulomb's friction cone. Tuples: config/calibration_tuples.csv;
+/// `weaver calibrate` fits them. Four courses gave a tuple (flat 1.1 Hz, slope 0.6, rough_low
+/// 1.0, rough_high 0.9); no set crossed every draw of the blocks course, which gave none
+/// (docs/results.md).
 struct AdaptationCoefficients {
   /// (20) c_virt = b0 + b1 r_ep + b2 r_ep^2 + b3 r_ep^3 [N/m per power of r_ep].
-  std::array<double, 4> b = {8234.49916752, 142618.652534, -1268423.05592, 2062057.97508};
+  std::array<double, 4> b = {11321.9317167, -96328.7335457, 276640.828106, -251486.674427};
   /// (21) f_stride = c0 + c1 r_ep + c2 r_ep^2 [Hz per power of r_ep].
-  std::array<double, 3> c = {0.936888945515, -2.47285376097, 4.33407391244};
+  std::array<double, 3> c = {1.19890426205, -3.71205917742, 6.91595545188};
   /// (22) h_stride = d0 + d1 h_e + d2 r_ep + h_p [m].
-  std::array<double, 3> d = {0.0922304835126, 1.12775806794, -0.327447665364};
+  std::array<double, 3> d = {0.0664152568782, -0.0972107015596, 0.194395379231};
 };
 
 /// Terrain adaptation parameters (sec 4.3.3-4.3.4, Appendix A, Table 2).
