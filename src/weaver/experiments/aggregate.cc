@@ -97,7 +97,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
   double distance = 0.0, toe = 0.0, stumbles = 0.0;
   int trips = 0;
   std::vector<double> slip, limit, torque, lost;
-  std::map<std::string, std::vector<double>> timing, power;  // per field of the structs
+  std::map<std::string, std::vector<double>> timing, cone, power;  // per field of the structs
   for (const auto& r : runs) {
     if (r.mode != mode || !r.summary || r.summary->physics.empty()) continue;
     const SegmentPhysics* p = name == "total" ? &r.summary->physics_total : nullptr;
@@ -115,6 +115,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
     lost.push_back(p->speed_lost);
     ContactTiming::VisitFields(p->contact_timing,
                                [&](const char* key, double v) { timing[key].push_back(v); });
+    ConeUse::VisitFields(p->cone_use, [&](const char* key, double v) { cone[key].push_back(v); });
     PowerTerms::VisitFields(p->power_w,
                             [&](const char* key, double v) { power[key].push_back(v); });
   }
@@ -136,6 +137,7 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
           {"joint_torque_rms_std", Num(ComputeMeanStd(torque).std)},
           {"speed_lost", Num(ComputeMeanStd(lost).mean)},
           {"contact_timing", means(timing)},
+          {"cone_use", means(cone)},
           {"power_w", means(power)}};
 }
 

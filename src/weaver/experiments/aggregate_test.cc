@@ -89,6 +89,7 @@ TEST(AggregateTest, PhysicsArePerMetreOverEveryRunOfTheSet) {
     p.distance_m = distance;
     p.torque_limit_share = 0.1 * stumbles;
     p.power_w.copper = copper;
+    p.cone_use.edge_slip = copper / 200.0;
     s.physics = {p};
     s.physics_total = p;
     s.physics_total.name = "total";
@@ -108,6 +109,7 @@ TEST(AggregateTest, PhysicsArePerMetreOverEveryRunOfTheSet) {
   EXPECT_NEAR(a["stumbles_per_m"].get<double>(), 8.0 / 1.25, 1e-12);
   EXPECT_NEAR(a["torque_limit_share"].get<double>(), 0.4, 1e-12);
   EXPECT_NEAR(a["power_w"]["copper"].get<double>(), 100.0, 1e-12);
+  EXPECT_NEAR(a["cone_use"]["edge_slip"].get<double>(), 0.5, 1e-12);
   EXPECT_NEAR(j["sets"]["non-adaptive"]["physics"]["total"]["stumbles_per_m"].get<double>(), 6.4,
               1e-12);
   // CoT statistics stay over the finished run only; its standard error needs two runs.
@@ -125,6 +127,7 @@ TEST(AggregateTest, SummaryJsonRoundTripKeepsPhysicsAndTerrainSeed) {
   p.slip_speed = 0.01;
   p.power_w.gear = 12.5;
   p.power_w.total = 300.0;
+  p.cone_use = {0.61, 0.07, 0.42};
   s.physics = {p};
   s.physics_total = p;
   s.physics_total.name = "total";
@@ -134,6 +137,8 @@ TEST(AggregateTest, SummaryJsonRoundTripKeepsPhysicsAndTerrainSeed) {
   ASSERT_EQ(back.physics.size(), 1u);
   EXPECT_EQ(back.physics[0].toe_strikes, 4);
   EXPECT_DOUBLE_EQ(back.physics[0].power_w.gear, 12.5);
+  EXPECT_DOUBLE_EQ(back.physics[0].cone_use.at_edge, 0.07);
+  EXPECT_DOUBLE_EQ(back.physics[0].cone_use.edge_slip, 0.42);
   EXPECT_EQ(back.physics_total.name, "total");
   EXPECT_EQ(ToJson(back), ToJson(s));
 }

@@ -336,7 +336,9 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
       "overload trips, speed lost against the nominal speed of (9), contact out of the gait's "
       "schedule (early touchdown: share of swing time in the swing's second half with the foot "
       "on the ground; early lift-off: share of stance time in the stance's second half without "
-      "contact), and the mean power of each term [W]. Ground truth from the simulator, not "
+      "contact), the share of the stance slip made with the foot at the edge of Coulomb's "
+      "friction cone (sliding; the rest is creep of the soft contacts inside it), and the mean "
+      "power of each term [W]. Ground truth from the simulator, not "
       "available on the robot.</p>";
   for (const auto& mode : modes) {
     if (!j["sets"].contains(mode) || !j["sets"][mode].contains("physics")) continue;
@@ -346,7 +348,7 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
             "<th>slip [mm/s]</th><th>at torque limit [%]</th><th>joint torque RMS [N m]</th>"
             "<th>trips</th>"
             "<th>speed lost [%]</th><th>early touchdown [%]</th><th>early lift-off [%]</th>"
-            "<th>PCs</th><th>periph.</th><th>servo standby</th>"
+            "<th>slip at cone edge [%]</th><th>PCs</th><th>periph.</th><th>servo standby</th>"
             "<th>copper</th><th>gear</th><th>mechanical</th><th>total [W]</th></tr>";
     std::vector<std::string> names;
     for (const auto& s : segments) names.push_back(s.name);
@@ -367,6 +369,9 @@ std::string PhysicsTables(const nlohmann::json& j, const std::vector<std::string
         html +=
             "<td>" + Fmt(timing.contains(share) ? 100.0 * num(timing[share]) : kNaN, 1) + "</td>";
       }
+      const nlohmann::json cone = p.value("cone_use", nlohmann::json::object());
+      html += "<td>" + Fmt(cone.contains("edge_slip") ? 100.0 * num(cone["edge_slip"]) : kNaN, 1) +
+              "</td>";
       for (const char* term :
            {"computers", "peripherals", "electronics", "copper", "gear", "mechanical", "total"}) {
         html += "<td>" + Fmt(num(w[term]), 1) + "</td>";

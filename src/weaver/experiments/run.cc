@@ -53,6 +53,7 @@ SegmentPhysics PhysicsOf(const sim::SegmentDiagnostics& s, const sim::PowerEnerg
   p.stance_time_s = s.stance_time_s;
   p.contact_timing = {s.swing_share(s.late_liftoff_s), s.swing_share(s.early_touchdown_s),
                       s.stance_share(s.late_touchdown_s), s.stance_share(s.early_liftoff_s)};
+  p.cone_use = {s.friction_use(), s.cone_edge_share(), s.edge_slip_share()};
   for (int j = 0; j < kJointsPerLeg; ++j) {
     p.torque_by_joint[static_cast<std::size_t>(j)] = {
         s.torque_mean_of_type(j), s.torque_rms_of_type(j),

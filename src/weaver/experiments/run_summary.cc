@@ -159,6 +159,7 @@ json PhysicsToJson(const SegmentPhysics& p) {
           {"time_s", Num(p.time_s)},
           {"stance_time_s", Num(p.stance_time_s)},
           {"contact_timing", FieldsToJson(p.contact_timing)},
+          {"cone_use", FieldsToJson(p.cone_use)},
           {"torque_by_joint", torque},
           {"power_w", FieldsToJson(p.power_w)}};
 }
@@ -179,6 +180,8 @@ SegmentPhysics PhysicsFromJson(const json& j) {
   p.stance_time_s = NumOr(j, "stance_time_s", 0.0);
   // Summaries written before the contact timing have none (zeros).
   if (j.contains("contact_timing")) FieldsFromJson(j["contact_timing"], 0.0, p.contact_timing);
+  // Summaries written before the friction use have none (zeros).
+  if (j.contains("cone_use")) FieldsFromJson(j["cone_use"], 0.0, p.cone_use);
   // Summaries written before issue 12's per-joint torques have none (zeros).
   if (j.contains("torque_by_joint")) {
     for (std::size_t i = 0; i < kJointsPerLeg; ++i) {

@@ -70,6 +70,21 @@ struct ContactTiming {
   }
 };
 
+/// How stance feet used Coulomb's friction cone (sim/diagnostics.h "friction use") [-].
+struct ConeUse {
+  double mean = 0.0;       ///< |f_t| / (mu f_n) of the stance feet, weighted by their load
+  double at_edge = 0.0;    ///< share of the stance load carried by feet at the cone's edge
+  double edge_slip = 0.0;  ///< share of the stance slip made at the cone's edge
+
+  /// The single field list (summary.json and experiment.json "cone_use").
+  template <class Self, class V>
+  static void VisitFields(Self& self, V&& v) {
+    v("mean", self.mean);
+    v("at_edge", self.at_edge);
+    v("edge_slip", self.edge_slip);
+  }
+};
+
 /// Simulator diagnostics of one segment or of the whole run (issue 9 item 6; criteria in
 /// sim/diagnostics.h), with its power breakdown.
 struct SegmentPhysics {
@@ -88,6 +103,8 @@ struct SegmentPhysics {
   /// Contact out of the gait's schedule (sim/diagnostics.h), as shares of swing time (late
   /// lift-off, early touchdown) and of stance time (late touchdown, early lift-off) [-].
   ContactTiming contact_timing;
+  /// Friction use of the stance feet: slip at the cone's edge is sliding, inside it creep.
+  ConeUse cone_use;
   /// Delivered torque per joint type, JointId order (summary.json "torque_by_joint", keyed by
   /// kJointNames).
   std::array<JointTorque, kJointsPerLeg> torque_by_joint{};

@@ -27,6 +27,10 @@ void Diagnostics::Add(int segment, const SegmentDiagnostics& d) {
     s.stance_slip_m += d.stance_slip_m;
     s.stance_time_s += d.stance_time_s;
     s.stance_phase_s += d.stance_phase_s;
+    s.load_ns += d.load_ns;
+    s.friction_load_ns += d.friction_load_ns;
+    s.edge_load_ns += d.edge_load_ns;
+    s.edge_slip_m += d.edge_slip_m;
     s.swing_phase_s += d.swing_phase_s;
     s.late_liftoff_s += d.late_liftoff_s;
     s.early_touchdown_s += d.early_touchdown_s;
@@ -90,8 +94,16 @@ void Diagnostics::Update(const World& world, const DiagnosticsInput& input, doub
       d.stance_phase_s += dt;
       if (!contact) (elapsed < 0.5 * t_stance ? d.late_touchdown_s : d.early_liftoff_s) += dt;
       if (contact) {
-        d.stance_slip_m += v_WF[leg].head<2>().norm() * dt;
+        const double slip = v_WF[leg].head<2>().norm() * dt;
+        const FootContact& foot = contacts[leg];
+        d.stance_slip_m += slip;
         d.stance_time_s += dt;
+        d.load_ns += foot.f_normal * dt;
+        d.friction_load_ns += foot.f_t_over_mu * dt;
+        if (foot.friction_use() >= kConeEdgeUse) {
+          d.edge_load_ns += foot.f_normal * dt;
+          d.edge_slip_m += slip;
+        }
         lost_since_[leg] = -1.0;
         supported_[leg] = true;
       } else if (supported_[leg] && elapsed > kStumbleStanceShare * t_stance) {

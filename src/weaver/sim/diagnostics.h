@@ -11,6 +11,12 @@
 ///     block) does not stumble.
 ///   - stance slip: horizontal speed of a foot in contact while its leg is in stance,
 ///     integrated over time [m].
+///   - friction use: |f_t| / (mu f_n) of the stance feet in contact (sim/world.h FrictionUse),
+///     weighted by their normal load: the share of the cone the stance load uses, the share of
+///     the stance load carried by feet at the cone's edge (use at or above kConeEdgeUse), and
+///     the share of the stance slip made at the edge. Slip at the edge is Coulomb's sliding:
+///     the leg pushed along the ground harder than friction holds. Slip inside the cone is
+///     creep of MuJoCo's soft contacts, a property of the model.
 ///   - time at the torque limit: servo-seconds with the duty saturated (ServoOutput::limited),
 ///     sampled once per control tick.
 ///   - overload trips: servos whose Overload error was raised (ServoState::overloaded).
@@ -43,6 +49,11 @@ inline constexpr double kStumbleStanceShare = 0.2;
 /// Contact loss of a stance foot that counts as a stumble [s] (chosen: five control ticks).
 inline constexpr double kStumbleLossTime = 0.05;
 
+/// Friction use at or above which a stance foot counts as at the edge of the cone [-] (chosen:
+/// the elliptic cone's solver lands within a few per cent of 1 on a sliding contact,
+/// FrictionUseTest.SlidingBlockSitsOnTheConeAndAHeldOneInsideIt).
+inline constexpr double kConeEdgeUse = 0.95;
+
 /// Totals of one segment (or of the whole course).
 struct SegmentDiagnostics {
   std::string name;
@@ -51,6 +62,10 @@ struct SegmentDiagnostics {
   double stance_slip_m = 0.0;      ///< summed over legs [m]
   double stance_time_s = 0.0;      ///< leg-seconds in stance with contact [s]
   double stance_phase_s = 0.0;     ///< leg-seconds commanded in stance [s]
+  double load_ns = 0.0;            ///< integral of the stance feet's normal load [N s]
+  double friction_load_ns = 0.0;   ///< integral of their |f_t| / mu [N s]
+  double edge_load_ns = 0.0;       ///< integral of the normal load of feet at the edge [N s]
+  double edge_slip_m = 0.0;        ///< stance slip made at the cone's edge, summed over legs [m]
   double swing_phase_s = 0.0;      ///< leg-seconds commanded in swing [s]
   double late_liftoff_s = 0.0;     ///< swing, first half, foot in contact [s]
   double early_touchdown_s = 0.0;  ///< swing, second half, foot in contact [s]
@@ -71,6 +86,12 @@ struct SegmentDiagnostics {
   double nominal_distance_m = 0.0;  ///< integral of the nominal speed of (9) [m]
   /// Mean slip speed of stance feet [m/s].
   double slip_speed() const { return stance_time_s > 0.0 ? stance_slip_m / stance_time_s : 0.0; }
+  /// Load-weighted friction use of the stance feet [-].
+  double friction_use() const { return load_ns > 0.0 ? friction_load_ns / load_ns : 0.0; }
+  /// Share of the stance load carried by feet at the cone's edge [-].
+  double cone_edge_share() const { return load_ns > 0.0 ? edge_load_ns / load_ns : 0.0; }
+  /// Share of the stance slip made at the cone's edge [-]; 0 without slip.
+  double edge_slip_share() const { return stance_slip_m > 0.0 ? edge_slip_m / stance_slip_m : 0.0; }
   /// Share of swing time (late lift-off, early touchdown) or of stance time (late touchdown,
   /// early lift-off) with the foot's contact out of schedule [-]; 0 without such time.
   double swing_share(double s) const { return swing_phase_s > 0.0 ? s / swing_phase_s : 0.0; }

@@ -65,6 +65,10 @@ TEST_F(DiagnosticsTest, StandingStillIsCleanAndLosesAllNominalSpeed) {
   EXPECT_NEAR(t.servo_time_s, 30.0, 1e-9);
   EXPECT_NEAR(t.nominal_distance_m, 0.1, 1e-9);
   EXPECT_NEAR(t.speed_lost(), 1.0, 0.05);
+  // Standing on level ground the feet push almost straight down: far inside the cone.
+  EXPECT_GT(t.friction_use(), 0.0);
+  EXPECT_LT(t.friction_use(), 0.5);
+  EXPECT_EQ(t.cone_edge_share(), 0.0);
   // Per joint type: the five types' squared torques make up the total, mean <= RMS <= peak,
   // and standing, the femurs carry the body while the coxae (vertical axes) carry almost nothing.
   double sq = 0.0;

@@ -3,14 +3,17 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <cmath>
 #include <random>
 
 #include "weaver/common/angles.h"
 #include "weaver/kinematics/leg_kinematics.h"
+#include "weaver/sim/diagnostics.h"
 #include "weaver/sim/grass.h"
 #include "weaver/sim/hfield.h"
 #include "weaver/sim/render.h"
 #include "weaver/sim/robot_test_util.h"
+#include "weaver/sim/world.h"
 
 namespace weaver::sim {
 namespace {
@@ -235,6 +238,68 @@ TEST(FrictionConeTest, OnlyThePyramidLetsABlockSlideInsideCoulombsCone) {
   }
   EXPECT_LT(worst_elliptic, 0.005);  // [m] in 1 s: soft-contact creep at most
   EXPECT_GT(worst_pyramidal, 0.05);  // [m] in 1 s: sliding
+}
+
+// FrictionUse on MuJoCo's own contact forces: a block at rest on an incline of angle a uses
+// tan(a) / mu of Coulomb's cone; one on an incline steeper than atan(mu) slides with its
+// contacts on the cone's edge. Returns the mean use of the block's summed contact force (its
+// corner contacts share one contact frame) and its speed after 1 s [m/s].
+struct BlockOnIncline {
+  double use = 0.0;
+  double speed = 0.0;
+};
+BlockOnIncline FrictionUseOnIncline(double slope_deg, double mu) {
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(DegToRad(slope_deg), Vec3::UnitY()));
+  char xml[1024];
+  std::snprintf(xml, sizeof(xml),
+                "<mujoco><option timestep=\"0.002\" cone=\"elliptic\" solver=\"Newton\"/>"
+                "<worldbody><geom type=\"plane\" size=\"5 5 0.1\" quat=\"%.9g %.9g %.9g "
+                "%.9g\" friction=\"%.9g 0.005 0.0001\"/><body pos=\"0 0 0.06\" quat=\"%.9g "
+                "%.9g %.9g %.9g\"><freejoint/><geom type=\"box\" size=\"0.05 0.05 0.05\" "
+                "mass=\"1\" friction=\"%.9g 0.005 0.0001\"/></body></worldbody></mujoco>",
+                q.w(), q.x(), q.y(), q.z(), mu, q.w(), q.x(), q.y(), q.z(), mu);
+  ModelPtr m = Load(xml);
+  BlockOnIncline out;
+  if (m == nullptr) return out;
+  mjData* d = mj_makeData(m.get());
+  // Settle 0.5 s, then average the use over the next 0.5 s of steps with contact (a sliding
+  // block hops now and then: a step without contact has no use to count).
+  int counted = 0;
+  for (int i = 0; i < 500; ++i) {
+    mj_step(m.get(), d);
+    if (i < 250 || d->ncon == 0) continue;
+    double sum[3] = {0.0, 0.0, 0.0};
+    for (int c = 0; c < d->ncon; ++c) {
+      double f[6];
+      mj_contactForce(m.get(), d, c, f);
+      for (int k = 0; k < 3; ++k) sum[k] += f[k];
+    }
+    out.use += FrictionUse(sum, d->contact[0].friction[0]);
+    ++counted;
+  }
+  if (counted > 0) out.use /= counted;
+  out.speed = Vec3(d->qvel[0], d->qvel[1], d->qvel[2]).norm();
+  mj_deleteData(d);
+  return out;
+}
+
+TEST(FrictionUseTest, SlidingBlockSitsOnTheConeAndAHeldOneInsideIt) {
+  const double mu = 0.8;
+  for (double slope : {10.0, 20.0, 30.0}) {
+    const BlockOnIncline held = FrictionUseOnIncline(slope, mu);
+    EXPECT_NEAR(held.use, std::tan(DegToRad(slope)) / mu, 0.01) << slope;
+    EXPECT_LT(held.speed, 0.01) << slope;  // creep at most
+  }
+  const BlockOnIncline sliding = FrictionUseOnIncline(42.0, mu);  // tan 42 deg = 0.90 > mu
+  EXPECT_GT(sliding.speed, 0.5);
+  EXPECT_GE(sliding.use, kConeEdgeUse);
+  EXPECT_LT(sliding.use, 1.02);
+  // No normal load or no friction: no use.
+  const double none[3] = {0.0, 1.0, 0.0};
+  EXPECT_EQ(FrictionUse(none, mu), 0.0);
+  const double pressed[3] = {10.0, 3.0, 4.0};
+  EXPECT_DOUBLE_EQ(FrictionUse(pressed, 0.5), 1.0);
+  EXPECT_EQ(FrictionUse(pressed, 0.0), 0.0);
 }
 
 TEST_F(MjcfTest, RejectsAnEmptyHeightfield) {

@@ -394,6 +394,11 @@ PerLeg<Vec3> World::foot_velocities() const {
   return v;
 }
 
+double FrictionUse(const double f_contact[3], double mu) {
+  if (!(f_contact[0] > 0.0) || !(mu > 0.0)) return 0.0;
+  return std::hypot(f_contact[1], f_contact[2]) / (mu * f_contact[0]);
+}
+
 PerLeg<FootContact> World::foot_contacts() const {
   PerLeg<FootContact> feet;
   for (int c = 0; c < d_->ncon; ++c) {
@@ -412,6 +417,12 @@ PerLeg<FootContact> World::foot_contacts() const {
       FootContact& foot = feet[leg];
       foot.in_contact = true;
       foot.f_W += con.geom2 == g ? f_W : -f_W;
+      // Elliptic or pyramidal, mj_contactForce returns the force in the contact frame, and
+      // con.friction[0] is the tangential coefficient of the geom pair.
+      if (f[0] > 0.0 && con.friction[0] > 0.0) {
+        foot.f_normal += f[0];
+        foot.f_t_over_mu += std::hypot(f[1], f[2]) / con.friction[0];
+      }
     }
   }
   return feet;

@@ -29,7 +29,19 @@ namespace weaver::sim {
 struct FootContact {
   bool in_contact = false;  ///< the foot sphere touches the terrain
   Vec3 f_W = Vec3::Zero();  ///< total force of the ground on the foot, in W [N]
+  /// Normal load of the foot, summed over its contacts [N], and their tangential forces
+  /// divided by the pair's friction coefficient, |f_t| / mu, summed likewise [N]: the foot uses
+  /// the share f_t_over_mu / f_normal of Coulomb's cone (FrictionUse), 1 at the edge where it
+  /// slides. A foot that moves well inside the cone creeps (MuJoCo's soft contacts).
+  double f_normal = 0.0;
+  double f_t_over_mu = 0.0;
+  /// The share of the cone the foot uses [-]; 0 without normal load.
+  double friction_use() const { return f_normal > 0.0 ? f_t_over_mu / f_normal : 0.0; }
 };
+
+/// |f_t| / (mu f_n) of a contact force given in its contact frame (normal, tangent 1, tangent 2)
+/// [-]; 0 without normal load or friction. Above 1 only by the solver's tolerance.
+double FrictionUse(const double f_contact[3], double mu);
 
 /// Outcome of one control period.
 enum class StepStatus {
