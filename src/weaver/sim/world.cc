@@ -419,9 +419,10 @@ PerLeg<FootContact> World::foot_contacts() const {
       foot.f_W += con.geom2 == g ? f_W : -f_W;
       // Elliptic or pyramidal, mj_contactForce returns the force in the contact frame, and
       // con.friction[0] is the tangential coefficient of the geom pair.
-      if (f[0] > 0.0 && con.friction[0] > 0.0) {
+      const double use = FrictionUse(f, con.friction[0]);
+      if (use > 0.0) {
         foot.f_normal += f[0];
-        foot.f_t_over_mu += std::hypot(f[1], f[2]) / con.friction[0];
+        foot.f_t_over_mu += use * f[0];
       }
     }
   }
