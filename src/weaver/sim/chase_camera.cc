@@ -53,15 +53,7 @@ std::unique_ptr<ChaseRenderer> ChaseRenderer::Create(const std::string& visual_m
   if (!impl->m) return nullptr;
   mjModel* m = impl->m;
   // The heights must be in the model before mjr_makeContext uploads the hfield mesh.
-  const int hfield = mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName);
-  if (hfield >= 0) {
-    if (m->hfield_nrow[hfield] != terrain.hfield.rows ||
-        m->hfield_ncol[hfield] != terrain.hfield.cols) {
-      *error = "hfield 'terrain' of the visual MJCF is not the terrain's grid";
-      return nullptr;
-    }
-    FillHeightfield(terrain, m, hfield);
-  }
+  if (!FillVisualTerrain(terrain, m, error)) return nullptr;
   m->vis.global.offwidth = width;
   m->vis.global.offheight = height;
   m->vis.quality.offsamples = 4;

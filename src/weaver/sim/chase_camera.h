@@ -35,10 +35,10 @@ struct RgbImage {
 /// Renders the visual model from a ChaseView into an offscreen buffer.
 class ChaseRenderer {
  public:
-  /// Loads `visual_mjcf`, fills the hfield "terrain" from `terrain`, makes a GL context and an
-  /// offscreen buffer of width x height [px] with shadows and the skybox (if the model has
-  /// one) on: pictures, not sensing. Returns
-  /// nullptr and sets *error when the model does not load or no GL context can be made.
+  /// Loads `visual_mjcf`, fills its terrain from `terrain` (FillVisualTerrain), makes a GL
+  /// context and an offscreen buffer of width x height [px] with shadows and the skybox (if the
+  /// model has one) on: pictures, not sensing. Returns nullptr and sets *error when the model does
+  /// not load, its terrain does not fit `terrain` or no GL context can be made.
   static std::unique_ptr<ChaseRenderer> Create(const std::string& visual_mjcf,
                                                const Terrain& terrain, int width, int height,
                                                std::string* error);

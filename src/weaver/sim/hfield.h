@@ -10,6 +10,7 @@
 /// elevation_z above the geom origin.
 
 #include <string>
+#include <vector>
 
 #include "weaver/sim/terrain.h"
 
@@ -46,5 +47,46 @@ std::string HeightfieldGeomMjcf(const Terrain& terrain, const std::string& attri
 /// Copies the terrain heights into hfield `hfield_id` of a loaded model, normalised to [0, 1]
 /// by the placement above. Aborts (WEAVER_CHECK) if the model's hfield has another shape.
 void FillHeightfield(const Terrain& terrain, mjModel* m, int hfield_id);
+
+// ---- Visual terrain in tiles -------------------------------------------------------------------
+// MuJoCo draws a heightfield whole, and the course's (a 1 cm grid, ~10^5 triangles per course
+// metre) is nearly all the cost of a camera frame although a camera sees a metre or two of it.
+// The visual model of the cameras therefore carries the same surface cut into tiles along x, so
+// that frustum culling leaves out the tiles out of view; the physics keeps the single hfield.
+// The tiles reproduce the image: every tile sample is a grid sample (same triangles), and MuJoCo
+// maps the 2-D texture in the geom's own frame (s = texrepeat * x / 2 - 1/2 for a heightfield
+// with texuniform), so each tile centre sits a whole texture period (kTexturePeriodX) from the
+// single hfield's centre and the dots continue across the seams. Tiles are a period long (one
+// interval more, overlapping by it, where the grid has an odd number of intervals); the two end
+// tiles run up to a period past the grid's ends with the edge heights continued, as the grid's
+// own margin is. Only there do the images differ: ground instead of the background.
+
+/// Texture period along x of the terrain material [m]: 2 / texrepeat with texrepeat 1 (see above).
+inline constexpr double kTexturePeriodX = 2.0;
+/// Prefix of the tiles' hfield assets and geoms ("terrain_tile_<k>").
+inline constexpr const char* kTerrainTilePrefix = "terrain_tile_";
+
+/// One tile of the visual terrain: columns [col_begin, col_begin + cols) of the terrain's grid;
+/// col_begin may be negative and the end past the grid (edge heights continued).
+struct TerrainTile {
+  int col_begin = 0;
+  int cols = 0;               ///< samples along x
+  HfieldPlacement placement;  ///< radius_x from cols; y, z, elevation and base as the single one
+};
+
+/// The tiles covering `hfield`, in order of x (see above). A single tile, the whole grid, when the
+/// period is not a whole number of grid intervals or the grid is shorter than about three periods.
+std::vector<TerrainTile> TerrainTiles(const Heightfield& hfield);
+
+/// MJCF `<asset>` children for the tiled visual terrain: one hfield per tile, the texture and the
+/// material of HeightfieldAssetMjcf.
+std::string TerrainTilesAssetMjcf(const Terrain& terrain);
+/// MJCF `<worldbody>` children: one non-colliding hfield geom per tile, material "terrain_mat".
+std::string TerrainTilesGeomMjcf(const Terrain& terrain);
+
+/// Fills the terrain of a loaded visual model before mjr_makeContext: the single hfield
+/// "terrain" and/or the tiles, whichever the model has. False with *error if one of them does not
+/// have the shape `terrain` gives it.
+bool FillVisualTerrain(const Terrain& terrain, mjModel* m, std::string* error);
 
 }  // namespace weaver::sim

@@ -158,7 +158,10 @@ std::string BuildWorldMjcf(const model::RobotModel& robot, const SimConfig& conf
   Add(xml, "<size nconmax=\"%d\" njmax=\"%d\"/>\n", phys.max_contacts, phys.max_constraint_rows);
   Add(xml, "<visual><global offwidth=\"%d\" offheight=\"%d\"/></visual>\n", camera.width,
       camera.height);
-  xml += "<asset>\n" + HeightfieldAssetMjcf(terrain) + "</asset>\n";
+  // The cameras' visual model draws the terrain in tiles (hfield.h); the physics has one hfield.
+  xml += "<asset>\n" +
+         (with_decoration ? TerrainTilesAssetMjcf(terrain) : HeightfieldAssetMjcf(terrain)) +
+         "</asset>\n";
 
   xml += "<worldbody>\n";
   Add(xml, "<light directional=\"true\" pos=\"0 0 5\" dir=\"0.3 0.2 -1\" castshadow=\"false\"/>\n");
@@ -166,8 +169,11 @@ std::string BuildWorldMjcf(const model::RobotModel& robot, const SimConfig& conf
   std::snprintf(terrain_attributes, sizeof(terrain_attributes),
                 "contype=\"1\" conaffinity=\"2\" condim=\"3\" friction=\"%.9g 0.005 0.0001\"",
                 kTerrainFriction);
-  xml += HeightfieldGeomMjcf(terrain, terrain_attributes);
-  if (with_decoration) xml += GrassMjcf(terrain);
+  if (with_decoration) {
+    xml += TerrainTilesGeomMjcf(terrain) + GrassMjcf(terrain);
+  } else {
+    xml += HeightfieldGeomMjcf(terrain, terrain_attributes);
+  }
   // Loose stones: free ellipsoids that collide with the ground, the robot and each other.
   for (std::size_t k = 0; k < terrain.stones.size(); ++k) {
     const Stone& st = terrain.stones[k];

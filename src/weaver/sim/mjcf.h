@@ -10,7 +10,8 @@
 ///     body carries the hinge of the same name and its link (capsule, mass at the midpoint);
 ///     foot sphere geom "<LEG>_foot" (massless) centred on the foot tip F.
 ///   motor actuators named like the joints, in JointIndex order.
-///   the terrain hfield geom "terrain" (data filled after loading, see hfield.h).
+///   the terrain hfield geom "terrain" (data filled after loading, see hfield.h); in the visual
+///     model the tiles "terrain_tile_<k>" instead.
 /// Collision filtering: robot contype 2 / conaffinity 1, terrain 1 / 2, so the robot touches
 /// the ground but never itself.
 
@@ -42,8 +43,9 @@ std::string JointName(LegId leg, JointId joint);
 std::string FootGeomName(LegId leg);
 
 /// The complete MJCF of the robot standing over `terrain` at config.physics.start_xy. With
-/// `with_decoration` the grass blades of grass.h are added (visual model of the cameras; never
-/// for physics). Throws std::invalid_argument on an empty heightfield.
+/// `with_decoration` it is the visual model of the cameras (never for physics): the grass blades
+/// of grass.h are added and the terrain is drawn in tiles (hfield.h, TerrainTiles) instead of the
+/// single hfield "terrain". Throws std::invalid_argument on an empty heightfield.
 std::string BuildWorldMjcf(const model::RobotModel& robot, const SimConfig& config,
                            const Terrain& terrain, const CameraConfig& camera,
                            bool with_decoration);

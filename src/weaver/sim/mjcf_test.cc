@@ -168,15 +168,24 @@ TEST_F(MjcfTest, StereoCamerasLookForwardAndDown) {
   mj_deleteData(d);
 }
 
-TEST_F(MjcfTest, DecorationAddsGrassOnlyWhenAsked) {
+// The visual model adds the grass blades and replaces the single terrain hfield by its tiles
+// (hfield.h); the bodies and joints stay the physics model's.
+TEST_F(MjcfTest, DecorationAddsGrassAndTilesOnlyWhenAsked) {
   const Terrain grass = testing::MakeGrassTerrain(0.2, 1.0);
   ModelPtr plain = Load(BuildWorldMjcf(robot_, config_, grass, camera_, false));
   ModelPtr decorated = Load(BuildWorldMjcf(robot_, config_, grass, camera_, true));
   ASSERT_NE(plain, nullptr);
   ASSERT_NE(decorated, nullptr);
+  const int tiles = static_cast<int>(TerrainTiles(grass.hfield).size());
+  EXPECT_GT(tiles, 1);
   EXPECT_GT(GrassBladeCount(grass), 0);
-  EXPECT_EQ(decorated->ngeom - plain->ngeom, GrassBladeCount(grass));
+  EXPECT_EQ(decorated->ngeom - plain->ngeom, GrassBladeCount(grass) + tiles - 1);
+  EXPECT_EQ(decorated->nhfield, tiles);
+  EXPECT_EQ(plain->nhfield, 1);
+  EXPECT_LT(mj_name2id(decorated.get(), mjOBJ_GEOM, kTerrainHfieldName), 0);
+  EXPECT_GE(mj_name2id(plain.get(), mjOBJ_GEOM, kTerrainHfieldName), 0);
   EXPECT_EQ(decorated->nq, plain->nq);
+  EXPECT_EQ(decorated->nbody, plain->nbody);
 }
 
 // sim.physics.noslip_iterations reaches MuJoCo's option (0 by default: off).

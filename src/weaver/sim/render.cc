@@ -58,6 +58,44 @@ bool OutsideFrustum(const mjModel* m, const mjData* d, int cam, double aspect, c
          (std::abs(p_M[1]) - ty * depth) > r * std::sqrt(1.0 + ty * ty);
 }
 
+/// True if a box (centre and axes those of geom `g`, local x in [-hx, hx], y in [-hy, hy], z in
+/// [z_low, z_high] [m]) lies wholly outside one plane of the view volume of camera `cam`. Tighter
+/// than a bounding sphere for flat, wide geoms such as the terrain tiles, whose far side the
+/// camera's upper plane (10 deg below the horizon at the mount's pitch) cuts long before the far
+/// plane.
+bool BoxOutsideFrustum(const mjModel* m, const mjData* d, int cam, double aspect, const mjvGeom& g,
+                       double hx, double hy, double z_low, double z_high) {
+  const mjtNum* R_WM = d->cam_xmat + 9 * cam;
+  const mjtNum* p_WM = d->cam_xpos + 3 * cam;
+  const double extent = m->stat.extent;
+  const double zn = m->vis.map.znear * extent;
+  const double zf = m->vis.map.zfar * extent;
+  const double ty = std::tan(0.5 * m->cam_fovy[cam] * kPi / 180.0);
+  const double tx = ty * aspect;
+  // Bit k set: every corner so far lies outside plane k (near, far, left, right, bottom, top).
+  unsigned outside_all = 0x3f;
+  for (int corner = 0; corner < 8; ++corner) {
+    const double local[3] = {(corner & 1) ? hx : -hx, (corner & 2) ? hy : -hy,
+                             (corner & 4) ? z_high : z_low};
+    double p_W[3];
+    for (int i = 0; i < 3; ++i) {
+      p_W[i] = g.pos[i] + g.mat[3 * i] * local[0] + g.mat[3 * i + 1] * local[1] +
+               g.mat[3 * i + 2] * local[2] - p_WM[i];
+    }
+    double p_M[3] = {0.0, 0.0, 0.0};  // MuJoCo camera: x right, y up, looks along -z
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i < 3; ++i) p_M[j] += R_WM[3 * i + j] * p_W[i];
+    }
+    const double depth = -p_M[2];
+    const unsigned out = (depth < zn ? 1u : 0u) | (depth > zf ? 2u : 0u) |
+                         (p_M[0] < -tx * depth ? 4u : 0u) | (p_M[0] > tx * depth ? 8u : 0u) |
+                         (p_M[1] < -ty * depth ? 16u : 0u) | (p_M[1] > ty * depth ? 32u : 0u);
+    outside_all &= out;
+    if (outside_all == 0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 struct StereoRenderer::Impl {
@@ -79,6 +117,19 @@ struct StereoRenderer::Impl {
   std::vector<float> depth_raw;
   std::vector<mjvGeom> all_geoms;  // the pose's geoms before culling, for both cameras
 
+  /// True if camera `cam` cannot see geom `g`: a heightfield (MuJoCo 2.2.2 leaves its
+  /// geom_rbound 0) by its box (radius_x, radius_y, from -base to elevation), any other geom with
+  /// a bounding sphere by the sphere. Geoms without either (planes, decoration) are kept.
+  bool OutOfView(int cam, double aspect, const mjvGeom& g) const {
+    if (g.objtype != mjOBJ_GEOM || g.objid < 0) return false;
+    if (m->geom_type[g.objid] == mjGEOM_HFIELD && m->geom_dataid[g.objid] >= 0) {
+      const mjtNum* size = m->hfield_size + 4 * m->geom_dataid[g.objid];
+      return BoxOutsideFrustum(m, d, cam, aspect, g, size[0], size[1], -size[3], size[2]);
+    }
+    const double r = m->geom_rbound[g.objid];
+    return r > 0 && OutsideFrustum(m, d, cam, aspect, g.pos, r);
+  }
+
   ~Impl() {
     if (context_made) mjr_freeContext(&con);
     if (scene_made) mjv_freeScene(&scn);
@@ -98,15 +149,13 @@ struct StereoRenderer::Impl {
   /// Puts into the scene the geoms of the pose that camera `cam` can see. MuJoCo draws every
   /// geom it is given; with shadows and reflections off, one outside the view volume adds no
   /// pixel, so only its cost goes (grass blades along the whole course, most behind the robot).
-  /// Geoms without a bounding sphere (planes, decoration) are always kept.
+  /// Geoms without a bounding sphere (planes, decoration) are always kept; the terrain tiles
+  /// (hfield.h) have one, so the ground out of view goes too.
   void SelectGeoms(int cam) {
     const double aspect = static_cast<double>(camera.width) / camera.height;
     scn.ngeom = 0;
     for (const mjvGeom& g : all_geoms) {
-      const bool bounded = g.objtype == mjOBJ_GEOM && g.objid >= 0 && m->geom_rbound[g.objid] > 0;
-      if (cull && bounded && OutsideFrustum(m, d, cam, aspect, g.pos, m->geom_rbound[g.objid])) {
-        continue;
-      }
+      if (cull && OutOfView(cam, aspect, g)) continue;
       scn.geoms[scn.ngeom++] = g;
     }
   }
@@ -174,15 +223,7 @@ std::unique_ptr<StereoRenderer> StereoRenderer::Create(const std::string& visual
     return nullptr;
   }
   // The heights must be in the model before mjr_makeContext uploads the hfield mesh.
-  const int hfield = mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName);
-  if (terrain && hfield >= 0) {
-    if (m->hfield_nrow[hfield] != terrain->hfield.rows ||
-        m->hfield_ncol[hfield] != terrain->hfield.cols) {
-      *error = "hfield 'terrain' of the visual MJCF is not the terrain's grid";
-      return nullptr;
-    }
-    FillHeightfield(*terrain, m, hfield);
-  }
+  if (terrain && !FillVisualTerrain(*terrain, m, error)) return nullptr;
   const double fovy_deg = camera.fovy * 180.0 / kPi;
   m->cam_fovy[impl->cam_left] = fovy_deg;
   m->cam_fovy[impl->cam_right] = fovy_deg;

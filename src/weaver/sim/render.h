@@ -55,7 +55,7 @@ struct StereoFrame {
 /// Renders stereo pairs of a visual model (MuJoCo `mjr_*`) offscreen.
 class StereoRenderer {
  public:
-  /// Loads `visual_mjcf`, fills the hfield "terrain" from `terrain` (if given and present),
+  /// Loads `visual_mjcf`, fills its terrain from `terrain` (if given; FillVisualTerrain),
   /// sizes the offscreen buffer to the camera, sets both cameras' fovy from `camera` and the
   /// clip planes from camera.near / camera.far, turns shadows, reflections and skybox off and
   /// shows the grass group. Returns nullptr and sets *error if the model does not load, a camera

@@ -49,9 +49,10 @@ segments:
      grass: {height: 0.25, density: 1000, drag: 1}}
 )";
 
-/// Visual MJCF: the terrain, optional decoration, a free camera rig with the stereo pair and a
-/// free box standing on the ground (to see which geoms it touches).
-std::string VisualMjcf(const Terrain& t, const std::string& decoration) {
+/// Visual MJCF: the terrain (one hfield, or in tiles as the simulator's visual model has it),
+/// optional decoration, a free camera rig with the stereo pair and a free box standing on the
+/// ground (to see which geoms it touches).
+std::string VisualMjcf(const Terrain& t, const std::string& decoration, bool tiled = false) {
   const double s = std::sin(kPitch);
   const double c = std::cos(kPitch);
   char cams[512];
@@ -60,9 +61,11 @@ std::string VisualMjcf(const Terrain& t, const std::string& decoration) {
                 "<camera name=\"stereo_left\" pos=\"0 0.05 0\" xyaxes=\"0 -1 0 %.6f 0 %.6f\"/>"
                 "<camera name=\"stereo_right\" pos=\"0 -0.05 0\" xyaxes=\"0 -1 0 %.6f 0 %.6f\"/>",
                 s, c, s, c);
-  return "<mujoco><asset>" + HeightfieldAssetMjcf(t) + "</asset><worldbody>" +
-         "<light pos=\"0 0 5\" dir=\"0 0 -1\" directional=\"true\"/>" +
-         HeightfieldGeomMjcf(t, "contype=\"1\" conaffinity=\"1\"") + decoration +
+  return "<mujoco><asset>" + (tiled ? TerrainTilesAssetMjcf(t) : HeightfieldAssetMjcf(t)) +
+         "</asset><worldbody>" + "<light pos=\"0 0 5\" dir=\"0 0 -1\" directional=\"true\"/>" +
+         (tiled ? TerrainTilesGeomMjcf(t)
+                : HeightfieldGeomMjcf(t, "contype=\"1\" conaffinity=\"1\"")) +
+         decoration +
          "<body name=\"rig\"><freejoint/>"
          "<inertial pos=\"0 0 0\" mass=\"0.1\" diaginertia=\"1e-4 1e-4 1e-4\"/>" +
          cams +
@@ -331,6 +334,68 @@ TEST(Render, BackEndsAgree) {
   // still allows a different rasteriser build while catching a wrong context (black or garbage).
   constexpr double kMeanAbsTol = 2.0;
   EXPECT_LT(mean, kMeanAbsTol);
+}
+
+// The visual model's terrain in tiles (hfield.h) must look like the single hfield: same
+// triangles, texture continued across the seams; only the tiles out of view are left out. Past
+// the grid's end the tiles' ground continues where the single hfield shows the background, so
+// only the pixels where the single hfield is drawn are compared (and the others counted).
+TEST(Render, TiledTerrainLooksLikeOneHeightfield) {
+  const char* kRoughCourse = R"(
+name: rough
+width: 0.9
+seed: 4
+waypoints: [[0, 0], [5, 0]]
+segments:
+  - {name: A, type: flat, length: 1.0, surface: wood}
+  - {name: B, type: rough, length: 2.5, surface: soil, max_height: 0.12, feature_size: 0.2}
+  - {name: C, type: slope, length: 1.5, surface: concrete, angle_deg: 15}
+)";
+  const Terrain t = BuildTerrain(ParseScenario(kRoughCourse, "rough"));
+  ASSERT_GE(TerrainTiles(t.hfield).size(), 3u);
+  std::string why;
+  auto whole = MakeOrSkip(VisualMjcf(t, ""), CameraConfig{}, t, &why);
+  if (!whole && why.rfind("no headless OpenGL context", 0) == 0) GTEST_SKIP() << why;
+  ASSERT_NE(whole, nullptr) << why;
+  auto tiled = MakeOrSkip(VisualMjcf(t, "", true), CameraConfig{}, t, &why);
+  ASSERT_NE(tiled, nullptr) << why;
+  // Rig positions along the course, some with a seam in view (seams every 2 m about the grid's
+  // centre), the last looking past the grid's end.
+  for (double x : {-0.6, 0.4, 1.1, 2.3, 3.2, 4.6}) {
+    StereoFrame a;
+    StereoFrame b;
+    const std::vector<double> qa = Qpos(whole->model(), x);
+    const std::vector<double> qb = Qpos(tiled->model(), x);
+    ASSERT_TRUE(whole->Render(qa.data(), static_cast<int>(qa.size()), &a)) << whole->error();
+    ASSERT_TRUE(tiled->Render(qb.data(), static_cast<int>(qb.size()), &b)) << tiled->error();
+    ASSERT_EQ(a.left_rgb.size(), b.left_rgb.size());
+    double sum = 0.0;
+    int differing = 0;
+    int compared = 0;
+    for (std::size_t px = 0; px < a.left_depth.size(); ++px) {
+      if (a.left_depth[px] > 0.99f * CameraConfig{}.far) continue;  // background in a
+      for (std::size_t ch = 3 * px; ch < 3 * px + 3; ++ch) {
+        const int d = std::abs(int{a.left_rgb[ch]} - int{b.left_rgb[ch]});
+        sum += d;
+        if (d > 10) ++differing;
+        ++compared;
+      }
+    }
+    ASSERT_GT(compared, 0);
+    const double mean = sum / compared;
+    const double share = static_cast<double>(differing) / compared;
+    std::printf(
+        "[ render ] tiles at x = %.1f m: mean |difference| %.4f gray levels, %.4f %% of "
+        "values off by more than 10, %.1f %% of the view compared\n",
+        x, mean, 100.0 * share, 100.0 * compared / static_cast<double>(a.left_rgb.size()));
+    if (share > 0.0) {
+      SavePng("/tmp/weaver_tiles_whole.png", a.left_rgb, a.width, a.height);
+      SavePng("/tmp/weaver_tiles_tiled.png", b.left_rgb, b.width, b.height);
+    }
+    // A texture shifted by any amount but a whole period would change most dots (tens of %).
+    EXPECT_LT(mean, 0.05) << "x = " << x;
+    EXPECT_LT(share, 1e-3) << "x = " << x;
+  }
 }
 
 TEST(Render, OneBackEndPerProcess) {

@@ -31,6 +31,7 @@ list(APPEND SIM_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/scenario.cc
   ${CMAKE_CURRENT_LIST_DIR}/fault_campaign.cc
   ${CMAKE_CURRENT_LIST_DIR}/terrain.cc
+  ${CMAKE_CURRENT_LIST_DIR}/terrain_tiles.cc
   ${CMAKE_CURRENT_LIST_DIR}/grass.cc
   ${CMAKE_CURRENT_LIST_DIR}/render.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cc)

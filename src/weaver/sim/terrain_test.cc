@@ -312,5 +312,100 @@ TEST(Hfield, MujocoRaysHitTerrainHeights) {
   mj_deleteModel(m);
 }
 
+// Tiles of the visual terrain: on the grid, a whole texture period apart, covering it all.
+TEST(Hfield, TilesLieOnTheGridAWholeTexturePeriodApart) {
+  for (double spacing : {0.01, 0.02, 0.005}) {
+    for (double length : {4.0, 7.33, 8.6}) {
+      Heightfield h;
+      h.spacing = spacing;
+      h.x_min = -1.5;
+      h.cols = static_cast<int>(std::ceil((length + 3.0) / spacing)) + 1;
+      h.rows = 3;
+      h.heights.assign(static_cast<std::size_t>(h.rows * h.cols), 0.0);
+      const std::vector<TerrainTile> tiles = TerrainTiles(h);
+      ASSERT_GE(tiles.size(), 3u) << spacing << " " << length;
+      const HfieldPlacement whole = PlaceHeightfield(h);
+      // Covering the grid, running at most a period past its ends.
+      const int period = static_cast<int>(std::lround(kTexturePeriodX / spacing));
+      const int last = tiles.back().col_begin + tiles.back().cols - 1;
+      EXPECT_LE(tiles.front().col_begin, 0);
+      EXPECT_GT(tiles.front().col_begin, -period);
+      EXPECT_GE(last, h.cols - 1);
+      EXPECT_LT(last, h.cols - 1 + period);
+      for (std::size_t k = 0; k < tiles.size(); ++k) {
+        const TerrainTile& tile = tiles[k];
+        // Its first sample is grid column col_begin, its last col_begin + cols - 1.
+        const double x_first = tile.placement.p_WG.x() - tile.placement.radius_x;
+        EXPECT_NEAR(x_first, h.x_min + tile.col_begin * spacing, 1e-9);
+        EXPECT_NEAR(2.0 * tile.placement.radius_x, (tile.cols - 1) * spacing, 1e-9);
+        const double periods = (tile.placement.p_WG.x() - whole.p_WG.x()) / kTexturePeriodX;
+        EXPECT_NEAR(periods, std::round(periods), 1e-9);
+        EXPECT_EQ(tile.placement.p_WG.y(), whole.p_WG.y());
+        EXPECT_EQ(tile.placement.radius_y, whole.radius_y);
+        if (k > 0) {
+          const int prev_end = tiles[k - 1].col_begin + tiles[k - 1].cols - 1;
+          EXPECT_GE(prev_end, tile.col_begin);      // no gap
+          EXPECT_LE(prev_end, tile.col_begin + 1);  // at most one interval of overlap
+        }
+        EXPECT_LE(std::abs(tile.cols - 1 - period), 1);  // a period long
+      }
+    }
+  }
+  // A period that is not a whole number of intervals: one tile, the whole grid.
+  Heightfield h;
+  h.spacing = 0.03;
+  h.cols = 400;
+  h.rows = 2;
+  h.heights.assign(800, 0.0);
+  const std::vector<TerrainTile> one = TerrainTiles(h);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].col_begin, 0);
+  EXPECT_EQ(one[0].cols, h.cols);
+}
+
+// The tiles filled from the terrain put the surface where the single hfield does.
+TEST(Hfield, MujocoRaysHitTheSameHeightsOnTheTiles) {
+  const Terrain& t = Testbed();
+  const std::string xml = "<mujoco><asset>" + TerrainTilesAssetMjcf(t) + "</asset><worldbody>" +
+                          TerrainTilesGeomMjcf(t) + "</worldbody></mujoco>";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "t.xml", static_cast<int>(xml.size())), 0);
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "t.xml")], xml.data(), xml.size());
+  char err[500] = "";
+  mjModel* m = mj_loadXML("t.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  ASSERT_NE(m, nullptr) << err;
+  EXPECT_EQ(m->nhfield, static_cast<int>(TerrainTiles(t.hfield).size()));
+  std::string error;
+  ASSERT_TRUE(FillVisualTerrain(t, m, &error)) << error;
+  mjData* d = mj_makeData(m);
+  mj_forward(m, d);
+  constexpr double kRayTol = 1e-5;  // as MujocoRaysHitTerrainHeights
+  std::mt19937 rng(5);
+  const Heightfield& h = t.hfield;
+  for (int k = 0; k < 300; ++k) {
+    const int r = static_cast<int>(rng() % static_cast<unsigned>(h.rows - 2)) + 1;
+    const int c = static_cast<int>(rng() % static_cast<unsigned>(h.cols - 2)) + 1;
+    const mjtNum start[3] = {h.x_min + c * h.spacing, h.y_min + r * h.spacing, 2.0};
+    const mjtNum dir[3] = {0.0, 0.0, -1.0};
+    int geom = -1;
+    // Rays are cast on the tiles only; flg_static so that world geoms count.
+    const mjtNum dist = mj_ray(m, d, start, dir, nullptr, 1, -1, &geom);
+    ASSERT_GE(dist, 0.0);
+    EXPECT_NEAR(2.0 - dist, h.heights[r * h.cols + c], kRayTol) << "column " << c;
+  }
+  // A model whose tile does not fit the terrain is refused with its name.
+  Heightfield other = h;
+  other.rows += 1;
+  other.heights.resize(static_cast<std::size_t>(other.rows * other.cols), 0.0);
+  Terrain wrong = t;
+  wrong.hfield = other;
+  EXPECT_FALSE(FillVisualTerrain(wrong, m, &error));
+  EXPECT_NE(error.find("terrain_tile_0"), std::string::npos) << error;
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
 }  // namespace
 }  // namespace weaver::sim

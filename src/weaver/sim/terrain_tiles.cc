@@ -1,0 +1,125 @@
+// The visual terrain in tiles (hfield.h): the same surface as the physics hfield, cut along x so
+// that the cameras' frustum culling can leave out what they cannot see.
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "weaver/sim/hfield.h"
+
+namespace weaver::sim {
+namespace {
+
+/// Name of tile k's hfield asset and geom.
+std::string TileName(std::size_t k) { return kTerrainTilePrefix + std::to_string(k); }
+
+/// The whole grid as one tile.
+TerrainTile WholeGrid(const Heightfield& hf) {
+  TerrainTile t;
+  t.col_begin = 0;
+  t.cols = hf.cols;
+  t.placement = PlaceHeightfield(hf);
+  return t;
+}
+
+}  // namespace
+
+std::vector<TerrainTile> TerrainTiles(const Heightfield& hf) {
+  const HfieldPlacement whole = PlaceHeightfield(hf);
+  const double period_samples = kTexturePeriodX / hf.spacing;
+  const int period = static_cast<int>(std::lround(period_samples));
+  if (period < 2 || std::abs(period_samples - period) > 1e-6) return {WholeGrid(hf)};
+  // Columns are counted twice over so that the grid's centre, which falls between two samples
+  // when the grid has an odd number of intervals, is a whole number: centre2 = cols - 1. A tile
+  // centred there, or a whole number of periods away, has its ends on samples when its number
+  // of intervals has the parity of centre2.
+  const int centre2 = hf.cols - 1;
+  const int intervals = period + (centre2 % 2);
+  // Tiles j = -n..n centred at centre + j periods, the fewest that cover the grid.
+  const int half_rest = (centre2 - intervals) / 2;  // columns from the centre tile's start to 0
+  const int n = (half_rest + period - 1) / period;
+  if (n < 1) return {WholeGrid(hf)};
+  std::vector<TerrainTile> tiles;
+  for (int j = -n; j <= n; ++j) {
+    TerrainTile t;
+    t.col_begin = half_rest + j * period;
+    t.cols = intervals + 1;
+    t.placement = whole;
+    t.placement.radius_x = 0.5 * intervals * hf.spacing;
+    t.placement.p_WG.x() = whole.p_WG.x() + j * period * hf.spacing;
+    tiles.push_back(t);
+  }
+  return tiles;
+}
+
+std::string TerrainTilesAssetMjcf(const Terrain& terrain) {
+  const std::vector<TerrainTile> tiles = TerrainTiles(terrain.hfield);
+  // The texture and material of the single hfield; its own hfield asset line is replaced.
+  std::string single = HeightfieldAssetMjcf(terrain);
+  std::string xml = single.substr(single.find('\n') + 1);
+  char buf[256];
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const HfieldPlacement& p = tiles[k].placement;
+    std::snprintf(buf, sizeof(buf),
+                  "<hfield name=\"%s\" nrow=\"%d\" ncol=\"%d\" size=\"%.6f %.6f %.6f %.6f\"/>\n",
+                  TileName(k).c_str(), terrain.hfield.rows, tiles[k].cols, p.radius_x, p.radius_y,
+                  p.elevation_z, p.base_z);
+    xml += buf;
+  }
+  return xml;
+}
+
+std::string TerrainTilesGeomMjcf(const Terrain& terrain) {
+  const std::vector<TerrainTile> tiles = TerrainTiles(terrain.hfield);
+  std::string xml;
+  char buf[512];
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const Vec3& p = tiles[k].placement.p_WG;
+    const std::string name = TileName(k);
+    std::snprintf(buf, sizeof(buf),
+                  "<geom name=\"%s\" type=\"hfield\" hfield=\"%s\" material=\"%s\" "
+                  "pos=\"%.9g %.9g %.9g\" contype=\"0\" conaffinity=\"0\"/>\n",
+                  name.c_str(), name.c_str(), kTerrainMaterialName, p.x(), p.y(), p.z());
+    xml += buf;
+  }
+  return xml;
+}
+
+bool FillVisualTerrain(const Terrain& terrain, mjModel* m, std::string* error) {
+  const Heightfield& hf = terrain.hfield;
+  const int single = mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName);
+  if (single >= 0) {
+    if (m->hfield_nrow[single] != hf.rows || m->hfield_ncol[single] != hf.cols) {
+      *error = "hfield 'terrain' of the visual MJCF is not the terrain's grid";
+      return false;
+    }
+    FillHeightfield(terrain, m, single);
+  }
+  const std::vector<TerrainTile> tiles = TerrainTiles(hf);
+  const HfieldPlacement whole = PlaceHeightfield(hf);
+  const double z0 = hf.MinHeight();
+  for (std::size_t k = 0;; ++k) {
+    const int id = mj_name2id(m, mjOBJ_HFIELD, TileName(k).c_str());
+    if (id < 0) break;
+    if (k >= tiles.size() || m->hfield_nrow[id] != hf.rows || m->hfield_ncol[id] != tiles[k].cols) {
+      *error =
+          "hfield '" + TileName(k) + "' of the visual MJCF is not a tile of the terrain's grid";
+      return false;
+    }
+    float* data = m->hfield_data + m->hfield_adr[id];
+    for (int r = 0; r < hf.rows; ++r) {
+      for (int c = 0; c < tiles[k].cols; ++c) {
+        // Past the grid's ends the edge heights continue, as the grid's own margin does.
+        const int col = std::clamp(tiles[k].col_begin + c, 0, hf.cols - 1);
+        const double h = hf.heights[static_cast<std::size_t>(r) * hf.cols + col];
+        data[static_cast<std::size_t>(r) * tiles[k].cols + c] =
+            static_cast<float>((h - z0) / whole.elevation_z);
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace weaver::sim
