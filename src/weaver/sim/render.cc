@@ -149,8 +149,8 @@ struct StereoRenderer::Impl {
   /// Puts into the scene the geoms of the pose that camera `cam` can see. MuJoCo draws every
   /// geom it is given; with shadows and reflections off, one outside the view volume adds no
   /// pixel, so only its cost goes (grass blades along the whole course, most behind the robot).
-  /// Geoms without a bounding sphere (planes, decoration) are always kept; the terrain tiles
-  /// (hfield.h) have one, so the ground out of view goes too.
+  /// Geoms without a bounding sphere (planes, decoration) are always kept; heightfields are
+  /// tested by their box (OutOfView), so the terrain tiles out of view (hfield.h) go too.
   void SelectGeoms(int cam) {
     const double aspect = static_cast<double>(camera.width) / camera.height;
     scn.ngeom = 0;

@@ -392,7 +392,8 @@ segments:
       SavePng("/tmp/weaver_tiles_whole.png", a.left_rgb, a.width, a.height);
       SavePng("/tmp/weaver_tiles_tiled.png", b.left_rgb, b.width, b.height);
     }
-    // A texture shifted by any amount but a whole period would change most dots (tens of %).
+    // Only the rounding of the texture coordinates may differ; a tile a fraction of a period
+    // off would misplace its dots.
     EXPECT_LT(mean, 0.05) << "x = " << x;
     EXPECT_LT(share, 1e-3) << "x = " << x;
   }
