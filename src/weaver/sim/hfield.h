@@ -36,8 +36,11 @@ struct HfieldPlacement {
 /// Placement of the heightfield of `hfield` (elevation at least 1 mm, base 0.1 m).
 HfieldPlacement PlaceHeightfield(const Heightfield& hfield);
 
-/// MJCF `<asset>` children: the hfield "terrain" (nrow, ncol, size), its random-dot texture and
-/// the material "terrain_mat".
+/// MJCF `<asset>` children: the random-dot ground texture and the material "terrain_mat" (texture
+/// period kTexturePeriodX along x on a heightfield, below).
+std::string TerrainMaterialMjcf();
+
+/// MJCF `<asset>` children: the hfield "terrain" (nrow, ncol, size) and TerrainMaterialMjcf().
 std::string HeightfieldAssetMjcf(const Terrain& terrain);
 
 /// MJCF `<worldbody>` child: the geom "terrain" of type hfield at its placement, with material
@@ -78,8 +81,8 @@ struct TerrainTile {
 /// period is not a whole number of grid intervals or the grid is shorter than about three periods.
 std::vector<TerrainTile> TerrainTiles(const Heightfield& hfield);
 
-/// MJCF `<asset>` children for the tiled visual terrain: one hfield per tile, the texture and the
-/// material of HeightfieldAssetMjcf.
+/// MJCF `<asset>` children for the tiled visual terrain: TerrainMaterialMjcf() and one hfield per
+/// tile.
 std::string TerrainTilesAssetMjcf(const Terrain& terrain);
 /// MJCF `<worldbody>` children: one non-colliding hfield geom per tile, material "terrain_mat".
 std::string TerrainTilesGeomMjcf(const Terrain& terrain);

@@ -1,13 +1,13 @@
 #pragma once
-/// MuJoCo model of the robot on a terrain, generated from the model::RobotModel (the single source of
-/// geometry, masses, limits and servo constants: nothing is written by hand).
+/// MuJoCo model of the robot on a terrain, generated from the model::RobotModel (the single source
+/// of geometry, masses, limits and servo constants: nothing is written by hand).
 ///
 /// Model layout (names are part of the interface; see the helpers below):
 ///   body "torso" (free joint "root"): box body_size, mass body_mass + battery_mass, frame B;
 ///     site "imu" at the camera mount, axes along B; cameras kLeftCameraName/kRightCameraName.
 ///   per leg, bodies "<LEG>_<joint>" (LEG in kLegNames, joint in kJointNames) chained exactly as
-///     model::LegGeometry: Rz coxa, Tx, Rx coxa_t, Tx, Ry femur, Tx, Ry tibia, Tx, Ry tarsus, Tx; each
-///     body carries the hinge of the same name and its link (capsule, mass at the midpoint);
+///     model::LegGeometry: Rz coxa, Tx, Rx coxa_t, Tx, Ry femur, Tx, Ry tibia, Tx, Ry tarsus, Tx;
+///     each body carries the hinge of the same name and its link (capsule, mass at the midpoint);
 ///     foot sphere geom "<LEG>_foot" (massless) centred on the foot tip F.
 ///   motor actuators named like the joints, in JointIndex order.
 ///   the terrain hfield geom "terrain" (data filled after loading, see hfield.h); in the visual

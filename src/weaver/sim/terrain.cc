@@ -396,20 +396,27 @@ HfieldPlacement PlaceHeightfield(const Heightfield& hf) {
   return p;
 }
 
-std::string HeightfieldAssetMjcf(const Terrain& terrain) {
-  const HfieldPlacement p = PlaceHeightfield(terrain.hfield);
-  char buf[1024];
+std::string TerrainMaterialMjcf() {
+  char buf[512];
   // Random light dots on a dark soil colour: enough texture for stereo block matching.
   std::snprintf(buf, sizeof(buf),
-                "<hfield name=\"%s\" nrow=\"%d\" ncol=\"%d\" size=\"%.6f %.6f %.6f %.6f\"/>\n"
                 "<texture name=\"terrain_tex\" type=\"2d\" builtin=\"flat\" width=\"512\" "
                 "height=\"512\" rgb1=\"0.45 0.38 0.3\" rgb2=\"0.45 0.38 0.3\" mark=\"random\" "
                 "random=\"0.25\" markrgb=\"0.95 0.92 0.85\"/>\n"
                 "<material name=\"%s\" texture=\"terrain_tex\" texrepeat=\"%.3f %.3f\" "
                 "texuniform=\"true\"/>\n",
-                kTerrainHfieldName, terrain.hfield.rows, terrain.hfield.cols, p.radius_x,
-                p.radius_y, p.elevation_z, p.base_z, kTerrainMaterialName, 1.0, 1.0);
+                kTerrainMaterialName, 1.0, 1.0);
   return buf;
+}
+
+std::string HeightfieldAssetMjcf(const Terrain& terrain) {
+  const HfieldPlacement p = PlaceHeightfield(terrain.hfield);
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "<hfield name=\"%s\" nrow=\"%d\" ncol=\"%d\" size=\"%.6f %.6f %.6f %.6f\"/>\n",
+                kTerrainHfieldName, terrain.hfield.rows, terrain.hfield.cols, p.radius_x,
+                p.radius_y, p.elevation_z, p.base_z);
+  return buf + TerrainMaterialMjcf();
 }
 
 std::string HeightfieldGeomMjcf(const Terrain& terrain, const std::string& attributes) {

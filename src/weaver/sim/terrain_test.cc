@@ -4,11 +4,12 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
-#include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "weaver/sim/hfield.h"
+#include "weaver/sim/mjcf.h"
 #include "weaver/sim/scenario.h"
 
 namespace weaver::sim {
@@ -280,13 +281,8 @@ TEST(Hfield, MujocoRaysHitTerrainHeights) {
   const Terrain& t = Testbed();
   const std::string xml = "<mujoco><asset>" + HeightfieldAssetMjcf(t) + "</asset><worldbody>" +
                           HeightfieldGeomMjcf(t) + "</worldbody></mujoco>";
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "t.xml", static_cast<int>(xml.size())), 0);
-  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "t.xml")], xml.data(), xml.size());
-  char err[500] = "";
-  mjModel* m = mj_loadXML("t.xml", &vfs, err, sizeof(err));
-  mj_deleteVFS(&vfs);
+  std::string err;
+  mjModel* m = LoadMjcfString(xml, &err);
   ASSERT_NE(m, nullptr) << err;
   FillHeightfield(t, m, mj_name2id(m, mjOBJ_HFIELD, kTerrainHfieldName));
   mjData* d = mj_makeData(m);
@@ -368,13 +364,8 @@ TEST(Hfield, MujocoRaysHitTheSameHeightsOnTheTiles) {
   const Terrain& t = Testbed();
   const std::string xml = "<mujoco><asset>" + TerrainTilesAssetMjcf(t) + "</asset><worldbody>" +
                           TerrainTilesGeomMjcf(t) + "</worldbody></mujoco>";
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "t.xml", static_cast<int>(xml.size())), 0);
-  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "t.xml")], xml.data(), xml.size());
-  char err[500] = "";
-  mjModel* m = mj_loadXML("t.xml", &vfs, err, sizeof(err));
-  mj_deleteVFS(&vfs);
+  std::string err;
+  mjModel* m = LoadMjcfString(xml, &err);
   ASSERT_NE(m, nullptr) << err;
   EXPECT_EQ(m->nhfield, static_cast<int>(TerrainTiles(t.hfield).size()));
   std::string error;

@@ -56,9 +56,7 @@ std::vector<TerrainTile> TerrainTiles(const Heightfield& hf) {
 
 std::string TerrainTilesAssetMjcf(const Terrain& terrain) {
   const std::vector<TerrainTile> tiles = TerrainTiles(terrain.hfield);
-  // The texture and material of the single hfield; its own hfield asset line is replaced.
-  std::string single = HeightfieldAssetMjcf(terrain);
-  std::string xml = single.substr(single.find('\n') + 1);
+  std::string xml = TerrainMaterialMjcf();
   char buf[256];
   for (std::size_t k = 0; k < tiles.size(); ++k) {
     const HfieldPlacement& p = tiles[k].placement;
