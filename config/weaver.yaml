@@ -284,6 +284,12 @@ sim:  # MuJoCo simulation of the robot, sensors and power
     start_xy: [0.5, 0.0]                  # [m] start position of the body in W
     start_yaw: 0.0                        # [rad] start heading in W
     start_clearance: 0.003                # [m] initial gap between feet and ground
+    stone_sleep:  # loose stones at rest sleep (sim/stone_sleep.h)
+      enabled: true                       # stones at rest with nothing near them sleep
+      speed: 0.01                         # [m/s] linear speed below which a stone is at rest (chosen)
+      angular_speed: 0.2                  # [rad/s] angular speed below which a stone is at rest (chosen)
+      time: 0.5                           # [s] time at rest before a stone may sleep (chosen)
+      wake_margin: 0.05                   # [m] added to the bounding radii when deciding what is near a stone (chosen)
   sensors:  # sensor rates and noise
     imu:  # inertial measurement unit
       rate: 100.0                         # [Hz] IMU output rate (Table 1: 100 Hz)

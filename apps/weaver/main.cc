@@ -153,6 +153,9 @@ int main(int argc, char** argv) {
   auto* bench_cmd = app.add_subcommand("bench", "performance figures");
   bench_cmd->add_flag("--json", bench.json, "machine-readable output");
   bench_cmd->add_option("--seconds", bench.seconds, "measuring time per figure [s]");
+  bench_cmd->add_option("--set", bench.overrides,
+                        "override one config value of the benchmarked stack, key.path=value "
+                        "(repeatable, strict; the odometry is vio unless set)");
 
   weaver::apps::RobotOptions robot;
   auto* robot_cmd = app.add_subcommand(

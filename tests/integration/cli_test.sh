@@ -170,6 +170,10 @@ PY
       --set adaptation.c_virt_const=-5 --out "$tmp/r"
     expect_err "adaptation.c_virt_const"
     expect_err "-5"
+    expect_exit 2 "$weaver" bench --json --seconds 0.01 --set sim.physics.stone_sleep.sped=0.1
+    expect_err "sim.physics.stone_sleep.sped: unknown key (value '0.1')"
+    expect_exit 2 "$weaver" bench --json --seconds 0.01 --set sim.physics.stone_sleep.time=-1
+    expect_err "sim.physics.stone_sleep.time"
     expect_exit 2 "$weaver" experiment --collect "$tmp/nowhere"
     expect_err "manifest.json"
     expect_exit 2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" --backend cloud --out "$tmp/e"

@@ -24,6 +24,13 @@ Command: `weaver experiment --scenario slopes ...`.
 
 Not run.
 
+## 7. Calibration of (20)–(22)
+
+| course | r_e | h_e | r_p | chosen set | CoT |
+|---|---|---|---|---|---|
+| flat | 0.014 | 0.007 | 0.680 | 10000 / 1.1 / 0.0600 | 9.54 ± 0.02 |
+| slope | 0.203 | 0.066 | 0.637 | 1060 / 0.6 / 0.0989 | 16.71 ± 0.04 |
+
 ## 8. Differences from the paper and why
 
 <!-- differences:begin -->
@@ -68,10 +75,19 @@ class CarryTest(unittest.TestCase):
         # Faults were not carried: regenerated from nothing, so "not run", and not marked.
         self.assertNotIn("Carried over", self.section(text, "## 4d."))
 
-    def test_carry_of_a_missing_section_is_an_error_naming_it(self):
+    def test_carried_calibration_still_gives_the_flat_stride_target(self):
         r = run("--carry", "calibration", "--out", self.out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        text = self.read()
+        self.assertIn("| fitted f_stride ≥ 1.0 Hz on flat ground | 1.1 Hz (calib_flat, from the "
+                      "carried section 7) | met |", text)
+        self.assertIn("| flat | 0.014 | 0.007 | 0.680 | 10000 / 1.1 / 0.0600 |",
+                      self.section(text, "## 7."))
+
+    def test_carry_of_a_missing_section_is_an_error_naming_it(self):
+        r = run("--carry", "terrain", "--out", self.out)
         self.assertEqual(r.returncode, 2)
-        self.assertIn("## 7.", r.stderr)
+        self.assertIn("## 6.", r.stderr)
         self.assertEqual(self.read(), PREVIOUS)  # nothing overwritten
 
     def test_carry_and_input_together_is_an_error(self):

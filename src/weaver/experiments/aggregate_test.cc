@@ -131,7 +131,11 @@ TEST(AggregateTest, SummaryJsonRoundTripKeepsPhysicsAndTerrainSeed) {
   s.physics = {p};
   s.physics_total = p;
   s.physics_total.name = "total";
+  s.stones = {17, 0.83, 20, 32};
   const RunSummary back = RunSummaryFromJson(ToJson(s));
+  EXPECT_EQ(back.stones.count, 17);
+  EXPECT_DOUBLE_EQ(back.stones.asleep_share, 0.83);
+  EXPECT_EQ(back.stones.wakes, 32u);
   EXPECT_EQ(back.terrain_seed, 3u);
   EXPECT_TRUE(back.terrain_from_run_seed);
   ASSERT_EQ(back.physics.size(), 1u);

@@ -204,8 +204,11 @@ void FullStack(const WeaverConfig& config, const model::RobotModel& model,
 int BenchCommand(const BenchOptions& o) {
   // The full stack as the issue defines it: physics, rendering, the visual-inertial odometry,
   // perception and control.
-  WeaverConfig config;
-  config.stack.controller.odometry = estimation::OdometrySource::kVio;
+  WeaverConfig config = LoadWeaverConfig("", o.overrides);
+  const bool odometry_set =
+      std::any_of(o.overrides.begin(), o.overrides.end(),
+                  [](const std::string& s) { return s.rfind("controller.odometry=", 0) == 0; });
+  if (!odometry_set) config.stack.controller.odometry = estimation::OdometrySource::kVio;
   const model::RobotModel model(config.stack.robot, config.camera);
   nlohmann::json j;
   j["build"] =
@@ -214,6 +217,7 @@ int BenchCommand(const BenchOptions& o) {
 #else
       "debug (figures not representative)";
 #endif
+  j["overrides"] = o.overrides;
   j["ik_us"] = IkMicros(model, o.seconds);
   const sim::Terrain terrain = sim::BuildTerrain(sim::LoadScenario("testbed"));
   j["physics_only_rtf"] = PhysicsOnlyRtf(config, model, terrain, o.seconds);

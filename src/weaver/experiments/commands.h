@@ -92,6 +92,8 @@ int CalibrateCommand(const CalibrateOptions& options);
 struct BenchOptions {
   bool json = false;     ///< print JSON instead of a table
   double seconds = 1.0;  ///< measuring time per figure [s]
+  /// Config overrides "key.path=value" applied to the defaults (strict, like `run --set`).
+  std::vector<std::string> overrides;
 };
 /// `weaver bench`: performance figures; returns the exit code.
 int BenchCommand(const BenchOptions& options);

@@ -313,6 +313,18 @@ void CheckCamera(const sim::SimulatedRobot& robot, bool needs_camera, RunSummary
   summary->approximations.push_back("no stereo camera: " + robot.camera_error());
 }
 
+// Loose stones that slept (sim/stone_sleep.h): labelled, and how much in summary.json "stones".
+void AddStoneSummary(const sim::World& world, RunSummary* summary) {
+  const sim::StoneSleepCounters& c = world.stone_sleep().counters();
+  if (c.stones == 0) return;
+  const double total = c.asleep_stone_s + c.awake_stone_s;
+  summary->stones = {c.stones, total > 0.0 ? c.asleep_stone_s / total : 0.0, c.sleeps, c.wakes};
+  summary->approximations.emplace_back(
+      "stones: loose stones sleep while at rest with nothing near them (sim/stone_sleep.h: no "
+      "contacts and held in place, woken before a robot geom or a moving stone reaches them; "
+      "summary.json stones gives the share of stone-time asleep)");
+}
+
 // The scenario's faults, injected between the simulated robot and the controller: a fault
 // bound to a segment starts where that segment begins.
 struct ScheduledFaults {
@@ -543,6 +555,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   Summarise(robot, controller, log.recorder, log.x_start, &summary);
   AddPhysics(log.diagnostics, log.power_terms, &summary);
   AddFaultSummary(controller, &injector.injections(), faults.segments, &summary);
+  AddStoneSummary(robot.world(), &summary);
   summary.wall_time_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
   if (!request.out_dir.empty()) WriteRunFiles(request, scenario, summary, &log);
   return summary;

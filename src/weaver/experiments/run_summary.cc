@@ -382,6 +382,12 @@ std::string ToJson(const RunSummary& s) {
                        ? json(nullptr)
                        : json{{"reason", s.safe_stop_reason}, {"t_s", Num(s.safe_stop_s)}};
   j["approximations"] = s.approximations;
+  if (s.stones.count > 0) {
+    j["stones"] = {{"count", s.stones.count},
+                   {"asleep_share", Num(s.stones.asleep_share)},
+                   {"sleeps", s.stones.sleeps},
+                   {"wakes", s.stones.wakes}};
+  }
   j["wall_time_s"] = Num(s.wall_time_s);
   return j.dump(2) + "\n";
 }
@@ -404,6 +410,13 @@ RunSummary RunSummaryFromJson(const std::string& text) {
   ReadFaults(j, &s);
   if (j.contains("approximations")) {
     s.approximations = j["approximations"].get<std::vector<std::string>>();
+  }
+  if (j.contains("stones")) {
+    const json& st = j["stones"];
+    s.stones.count = st.value("count", 0);
+    s.stones.asleep_share = NumOr(st, "asleep_share");
+    s.stones.sleeps = st.value("sleeps", std::uint64_t{0});
+    s.stones.wakes = st.value("wakes", std::uint64_t{0});
   }
   s.wall_time_s = NumOr(j, "wall_time_s", 0.0);
   return s;

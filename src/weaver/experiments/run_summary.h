@@ -201,6 +201,15 @@ struct InjectedFaultSummary {
   bool mandates_stop = false;  ///< the fault leaves no safe way to go on (stack::MandatesStop)
 };
 
+/// The loose stones' sleeping over one run (sim/stone_sleep.h; summary.json "stones", present
+/// on courses with stones).
+struct StoneSummary {
+  int count = 0;              ///< loose stones on the course
+  double asleep_share = 0.0;  ///< share of the stone-time spent asleep [-]
+  std::uint64_t sleeps = 0;   ///< times a stone fell asleep
+  std::uint64_t wakes = 0;    ///< times a stone woke
+};
+
 /// summary.json of one run (DESIGN.md keys).
 struct RunSummary {
   std::string scenario;                      ///< course name
@@ -231,6 +240,7 @@ struct RunSummary {
   std::vector<std::pair<std::string, long>> faults;
   /// Labels of approximations in force during the run.
   std::vector<std::string> approximations;
+  StoneSummary stones;       ///< the loose stones' sleeping (count 0: no stones)
   double wall_time_s = 0.0;  ///< wall time of the run [s]
 
   /// The last waypoint was reached.

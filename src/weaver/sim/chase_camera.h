@@ -9,9 +9,7 @@
 #include <vector>
 
 #include "weaver/common/types.h"
-
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+#include "weaver/sim/mujoco_fwd.h"
 
 namespace weaver::sim {
 

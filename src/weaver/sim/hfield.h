@@ -12,10 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "weaver/sim/mujoco_fwd.h"
 #include "weaver/sim/terrain.h"
-
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
 
 namespace weaver::sim {
 

@@ -20,11 +20,9 @@
 #include "weaver/model/leg_id.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/sim/camera_config.h"
+#include "weaver/sim/mujoco_fwd.h"
 #include "weaver/sim/sim_config.h"
 #include "weaver/sim/terrain.h"
-
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
 
 namespace weaver::sim {
 

@@ -8,10 +8,7 @@
 #include <string>
 #include <vector>
 
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
-struct mjData_;
-typedef struct mjData_ mjData;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+#include "weaver/sim/mujoco_fwd.h"
 
 namespace weaver::sim {
 

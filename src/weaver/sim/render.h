@@ -16,9 +16,7 @@
 #include "weaver/common/types.h"
 #include "weaver/model/camera.h"
 #include "weaver/sim/camera_config.h"
-
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
+#include "weaver/sim/mujoco_fwd.h"
 
 namespace weaver::sim {
 

@@ -22,6 +22,37 @@ enum class FrictionCone {
 /// Names of FrictionCone in config files (index = enumerator).
 inline constexpr std::array<const char*, 2> kFrictionConeNames = {"elliptic", "pyramidal"};
 
+/// Sleeping of loose stones at rest (sim/stone_sleep.h): MuJoCo 2.2.2 has no deactivation, so
+/// a stone lying still far from the robot would cost its heightfield contacts on every step.
+struct StoneSleepConfig {
+  bool enabled = true;  ///< stones at rest with nothing near them sleep
+  /// Linear speed below which a stone counts as at rest [m/s] (chosen: a tenth of the slowest
+  /// stance foot's walking speed; a stone creeping on MuJoCo's soft contacts stays below it).
+  double speed = 0.01;
+  /// Angular speed below which a stone counts as at rest [rad/s] (chosen: a 2 cm stone rolling
+  /// this fast moves 4 mm/s).
+  double angular_speed = 0.2;
+  /// Time at rest before a stone may sleep [s] (chosen: half a tripod step at 1 Hz).
+  double time = 0.5;
+  /// Added to the bounding radii when deciding what is near a stone [m] (chosen: covers 5 m/s
+  /// over one 10 ms control period, more than a swinging foot or a kicked stone moves).
+  double wake_margin = 0.05;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("enabled", enabled, {"-", {}, "stones at rest with nothing near them sleep"});
+    v.Field("speed", speed,
+            {"m/s", {0.0, 1.0}, "linear speed below which a stone is at rest (chosen)"});
+    v.Field("angular_speed", angular_speed,
+            {"rad/s", {0.0, 10.0}, "angular speed below which a stone is at rest (chosen)"});
+    v.Field("time", time, {"s", {0.0, 100.0}, "time at rest before a stone may sleep (chosen)"});
+    v.Field("wake_margin", wake_margin,
+            {"m",
+             {0.0, 1.0},
+             "added to the bounding radii when deciding what is near a stone (chosen)"});
+  }
+};
+
 /// MuJoCo physics settings (../shared/notes/simulation.md: Euler and the Newton solver give the
 /// best throughput with a stable stance).
 struct PhysicsConfig {
@@ -45,6 +76,7 @@ struct PhysicsConfig {
   std::array<double, 2> start_xy = {0.5, 0.0};  ///< start position of the body in W [m]
   double start_yaw = 0.0;                       ///< start heading in W [rad]
   double start_clearance = 0.003;  ///< feet start this far above the highest ground below them [m]
+  StoneSleepConfig stone_sleep;    ///< loose stones at rest sleep (sim/stone_sleep.h)
 
   template <class V>
   void VisitFields(V& v) {
@@ -66,6 +98,7 @@ struct PhysicsConfig {
     v.Field("start_yaw", start_yaw, {"rad", {-3.15, 3.15}, "start heading in W"});
     v.Field("start_clearance", start_clearance,
             {"m", {0.0, 0.1}, "initial gap between feet and ground"});
+    v.Section("stone_sleep", stone_sleep, "loose stones at rest sleep (sim/stone_sleep.h)");
   }
   void Check(ConfigProblems& problems) const {
     const double ratio = 1.0 / (control_rate * timestep);

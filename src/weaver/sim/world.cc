@@ -60,6 +60,7 @@ World::World(const model::RobotModel& robot, const SimConfig& config, const Terr
   for (int b = 0; b < m_->nbody; ++b) {
     if (m_->body_rootid[b] == torso) mass_ += m_->body_mass[b];
   }
+  stone_sleep_ = std::make_unique<StoneSleep>(m_, torso, config.physics.stone_sleep);
   PlaceStanding();
 }
 
@@ -322,11 +323,15 @@ void World::SampleSensors() {
 StepStatus World::Step() {
   if (diverged_) return StepStatus::kDiverged;
   UpdateFootFriction();
+  // Stones wake or fall asleep on the state the period starts from (a pose set between steps
+  // included); the margin covers what moves during the period.
+  stone_sleep_->Update(m_, d_, control_period_);
   for (int s = 0; s < substeps_; ++s) {
     UpdateServoBus();
     ServoBusPower bus;
     ApplyServos(bus);
     ApplyGrass();
+    stone_sleep_->HoldSleeping(d_);
     mj_step(m_, d_);
     if (!CheckHealth()) {
       diverged_ = true;

@@ -12,16 +12,13 @@
 #include "weaver/model/leg_id.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/sim/camera_config.h"
+#include "weaver/sim/mujoco_fwd.h"
 #include "weaver/sim/power.h"
 #include "weaver/sim/sensors.h"
 #include "weaver/sim/servo.h"
 #include "weaver/sim/sim_config.h"
+#include "weaver/sim/stone_sleep.h"
 #include "weaver/sim/terrain.h"
-
-struct mjModel_;
-typedef struct mjModel_ mjModel;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
-struct mjData_;
-typedef struct mjData_ mjData;  // NOLINT(modernize-use-using): matches MuJoCo's own typedef
 
 namespace weaver::sim {
 
@@ -139,6 +136,8 @@ class World {
   const mjModel* model() const { return m_; }
   /// The physics data (opaque here).
   const mjData* data() const { return d_; }
+  /// The loose stones' sleeping (sim.physics.stone_sleep): counts, and which sleep now.
+  const StoneSleep& stone_sleep() const { return *stone_sleep_; }
 
  private:
   void LookUpIds();
@@ -187,6 +186,7 @@ class World {
   std::array<bool, kNumJoints> grass_engaged_{};
   std::array<double, kNumJoints> standing_pose_{};
   std::array<ServoOutput, kNumJoints> servo_out_{};
+  std::unique_ptr<StoneSleep> stone_sleep_;
   PowerBreakdown power_;
   SensorTruth truth_;
   bool diverged_ = false;
