@@ -34,6 +34,10 @@ std::string Scene(double xb, double xr) {
   return buf;
 }
 
+// How far a woken stone that nothing touches may move in 0.5 s [m]: its resting contacts come
+// back at the equilibrium it slept in, so only the plane's creep remains (measured < 1e-7).
+constexpr double kWakeJump = 1e-6;
+
 // Steps of one control period (10 ms at 2 ms steps), as World::Step runs them.
 constexpr int kSubsteps = 5;
 constexpr double kPeriod = 0.01;
@@ -150,6 +154,25 @@ TEST_F(StoneSleepTest, TheRobotComingNearWakesTheStoneBeforeItTouchesIt) {
   // It stood on the ground again (its resting contacts came back) and was pushed away.
   EXPECT_NEAR(Pose(0)[2], z_rest, 0.01);
   EXPECT_LT(Pose(0)[0], -0.02);
+}
+
+TEST_F(StoneSleepTest, AWokenStoneThatNothingTouchesStaysWhereItSlept) {
+  Load(1.0, 3.0);
+  Run(1.5);
+  ASSERT_TRUE(sleep_->asleep(0));
+  const std::array<double, 7> held = Pose(0);
+  // The robot comes near (0.04 m gap, no contact): A wakes and its resting contacts return from
+  // the pose it slept in, without a jump.
+  const int rq = m_->jnt_qposadr[m_->body_jntadr[robot_]];
+  d_->qpos[rq] = 0.1;
+  mj_forward(m_, d_);
+  Run(0.5);
+  ASSERT_FALSE(sleep_->asleep(0));
+  EXPECT_GT(ContactsOf("stone_a"), 0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(Pose(0)[static_cast<std::size_t>(i)], held[static_cast<std::size_t>(i)], kWakeJump)
+        << "axis " << i;
+  }
 }
 
 TEST_F(StoneSleepTest, AMovingStoneWakesTheSleepingStoneItRunsInto) {
