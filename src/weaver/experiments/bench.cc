@@ -204,11 +204,10 @@ void FullStack(const WeaverConfig& config, const model::RobotModel& model,
 int BenchCommand(const BenchOptions& o) {
   // The full stack as the issue defines it: physics, rendering, the visual-inertial odometry,
   // perception and control.
-  WeaverConfig config = LoadWeaverConfig("", o.overrides);
-  const bool odometry_set =
-      std::any_of(o.overrides.begin(), o.overrides.end(),
-                  [](const std::string& s) { return s.rfind("controller.odometry=", 0) == 0; });
-  if (!odometry_set) config.stack.controller.odometry = estimation::OdometrySource::kVio;
+  // The overrides apply on top of that (a --set controller.odometry=... replaces it).
+  WeaverConfig base;
+  base.stack.controller.odometry = estimation::OdometrySource::kVio;
+  const WeaverConfig config = ApplyWeaverOverrides(base, o.overrides);
   const model::RobotModel model(config.stack.robot, config.camera);
   nlohmann::json j;
   j["build"] =

@@ -100,10 +100,17 @@ WeaverConfig LoadWeaverConfig(const std::string& path) {
 
 WeaverConfig LoadWeaverConfig(const std::string& path, const std::vector<std::string>& overrides) {
   if (overrides.empty()) return LoadWeaverConfig(path);
-  const std::string base =
-      path.empty() ? WeaverConfigYaml(WeaverConfig{}) : ReadConfigFileText(path);
-  const std::string source = (path.empty() ? std::string("built-in config") : path) + " with --set";
-  return LoadConfigText<WeaverConfig>(ApplyConfigOverrides(base, overrides, "--set"), source);
+  if (path.empty()) return ApplyWeaverOverrides(WeaverConfig{}, overrides);
+  return LoadConfigText<WeaverConfig>(
+      ApplyConfigOverrides(ReadConfigFileText(path), overrides, "--set"), path + " with --set");
+}
+
+WeaverConfig ApplyWeaverOverrides(const WeaverConfig& base,
+                                  const std::vector<std::string>& overrides) {
+  if (overrides.empty()) return base;
+  return LoadConfigText<WeaverConfig>(
+      ApplyConfigOverrides(WeaverConfigYaml(base), overrides, "--set"),
+      "built-in config with --set");
 }
 
 void PrintExperimentTables(const std::string& json_text, const std::vector<std::string>& segments) {

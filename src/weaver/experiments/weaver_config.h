@@ -55,6 +55,11 @@ WeaverConfig LoadWeaverConfig(const std::string& path);
 /// load, so an override is validated exactly like the file (ConfigError naming key and value).
 WeaverConfig LoadWeaverConfig(const std::string& path, const std::vector<std::string>& overrides);
 
+/// `base` with the overrides "key.path=value" applied, validated like a file (ConfigError naming
+/// key and value); for commands whose defaults differ from the built-in ones (`weaver bench`).
+WeaverConfig ApplyWeaverOverrides(const WeaverConfig& base,
+                                  const std::vector<std::string>& overrides);
+
 /// The resolved configuration as commented YAML.
 std::string WeaverConfigYaml(const WeaverConfig& config);
 

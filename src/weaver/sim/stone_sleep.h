@@ -5,8 +5,8 @@
 /// MuJoCo 2.2.2 has no deactivation of bodies at rest (the "sleeping" or "deactivation" of
 /// Bullet, PhysX and ODE's auto-disable), so a stone lying still on the 1 cm relief keeps
 /// several heightfield contacts, each a cone of three constraint rows and a libccd MPR query
-/// against every prism under it, on every step. On the testbed its 17 stones cost about three
-/// times the robot's own physics while the robot stands far from them.
+/// against every prism under it, on every step. On the testbed its 17 stones cost about 2.4
+/// times the robot's own physics while the robot stands 3.5 m from them (docs/rendering.md).
 ///
 /// The rule, checked once per control period, before its physics steps (World::Step):
 ///   - near: a stone is near a geom when their centres are closer than the sum of their
