@@ -70,7 +70,8 @@ controller:  # composition of the hybrid controller (Figure 4)
   startup_time: 1.0                       # [s] stand still before walking
   stale_timeout: 0.1                      # [s] sensor data older than this is stale
   inclination_enabled: true               # enable the inclination controller (sec 4.2.3)
-  odometry: ground-truth                  # pose source of the path follower (ground-truth|leg-inertial|vio)
+  odometry: vio                           # pose source of the path follower (ground-truth|leg-inertial|vio)
+  stance_load_min: 8.0                    # [N] odometry: a stance foot is on the ground above this load of (1) (0: gait only; chosen)
   nesm_slow_below: 0.008                  # [m] walk slower when the last step's NESM fell below this (0: off; chosen)
   nesm_min_speed_scale: 0.5               # lowest speed factor of the NESM rule (chosen)
   camera_timeout: 1.0                     # [s] no valid stereo frame this long: proprioceptive fallback

@@ -76,9 +76,11 @@ for k in ["scenario", "mode", "seed", "finished", "fell", "time_s", "distance_m"
           "velocity_mean", "odometry", "segments"]:
     assert k in s, k
 assert s["finished"] is True and s["fell"] is False, s["message"]
-assert s["odometry"]["source"] == "ground-truth"
-assert s["odometry"]["evaluated"] is False and s["odometry"]["drift_pct"] == 0.0, s["odometry"]
-assert "no odometry error" in s["odometry"]["note"], s["odometry"]
+o = s["odometry"]  # the default: the robot navigates on its visual-inertial odometry
+assert o["source"] == "vio" and o["evaluated"] is True, o
+assert 0.0 <= o["drift_pct"] < 10.0 and o["distance_m"] > 1.0, o
+assert o["front_end"]["frames"] > 10 and o["front_end"]["leg_factor_share"] > 0.8, o["front_end"]
+assert not any("ground truth" in a for a in s["approximations"]), s["approximations"]
 assert [g["name"] for g in s["segments"]] == ["A", "B"]
 for g in s["segments"]:
     for k in ["cot_mean", "var_roll", "var_pitch", "r_e_mean", "h_e_mean", "r_p_mean", "h_p_mean",
@@ -92,7 +94,7 @@ PY
     "$weaver" config --config "$tmp/r/config.yaml" > /dev/null || fail "written config.yaml does not load"
     ;;
   run_leg_inertial_odometry)
-    bad_config 's/^  odometry: ground-truth/  odometry: leg-inertial/'
+    bad_config 's/^  odometry: vio/  odometry: leg-inertial/'
     expect_exit 0 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive --config "$tmp/bad.yaml" --out "$tmp/r" --no-progress
     python3 - "$tmp/r/summary.json" <<'PY' || fail "leg-inertial odometry summary"
 import json, sys
@@ -113,8 +115,10 @@ PY
     ;;
   experiment_survives_crash)
     # Seed 2's run is made to crash (test hook); seed 1's results must survive and be reported.
+    # Navigation on ground truth here: the report's section for it is checked below.
     WEAVER_TEST_CRASH_SEED=2 "$weaver" experiment --scenario "$src/tests/data/short_flat.yaml" \
-      --modes non-adaptive --runs 2 --jobs 2 --out "$tmp/e" > "$tmp/out" 2> "$tmp/err"
+      --modes non-adaptive --runs 2 --jobs 2 --set controller.odometry=ground-truth \
+      --out "$tmp/e" > "$tmp/out" 2> "$tmp/err"
     [ -s "$tmp/e/experiment.json" ] || { cat "$tmp/err"; fail "no experiment.json"; }
     [ -s "$tmp/e/report.html" ] || fail "no report.html"
     python3 - "$tmp/e/experiment.json" <<'PY' || fail "experiment.json contract"

@@ -101,5 +101,49 @@ class CarryTest(unittest.TestCase):
         self.assertIn("grass", r.stderr)
 
 
+class OdometrySectionTest(unittest.TestCase):
+    """Section 2b from a hand-made grass campaign: drift per set beside OKVIS's, and the target."""
+
+    def setUp(self):
+        import json
+        self.dir = tempfile.TemporaryDirectory()
+        root = os.path.join(self.dir.name, "grass")
+        drift = {"combined": [1.0, 1.5, 4.5], "exteroceptive": [0.5, 1.0, 1.5]}
+        for mode, values in drift.items():
+            for seed, d in enumerate(values, start=1):
+                run_dir = os.path.join(root, "runs", f"{mode}-seed{seed}")
+                os.makedirs(run_dir)
+                with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as fh:
+                    json.dump({"mode": mode, "seed": seed, "odometry": {
+                        "source": "vio", "evaluated": True, "drift_pct": d,
+                        "front_end": {"frames": 100, "blind_frames": 25}}}, fh)
+        sets = {m: {"finished": 3, "attempted": 3, "odometry": {
+            "source": "vio", "evaluated": True,
+            "drift_pct": {"mean": sum(v) / 3, "std": 0.5, "max": max(v)},
+            "ate_m": {"mean": 0.1, "std": 0.01}, "rpe_per_m": {"mean": 0.05},
+            "yaw_drift_abs_deg": {"mean": 0.4, "std": 0.1}}} for m, v in drift.items()}
+        with open(os.path.join(root, "experiment.json"), "w", encoding="utf-8") as fh:
+            json.dump({"scenario": "grass", "baseline": "exteroceptive", "sets": sets}, fh)
+        self.out = os.path.join(self.dir.name, "results.md")
+        with open(self.out, "w", encoding="utf-8") as fh:
+            fh.write(PREVIOUS)
+        self.root = root
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def test_drift_per_set_and_whether_the_target_is_met(self):
+        r = run("--grass", self.root, "--out", self.out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(self.out, encoding="utf-8") as fh:
+            text = fh.read()
+        self.assertIn("OKVIS drifts 4 ± 1.9 %", text)
+        # Mean 2.33 % and one run above 4 %: missed twice over; 1.00 % and none above: met.
+        self.assertIn("| grass | combined | vio | 2.33 ± 0.50 | 4.50 | 1 of 3 | 0.100 ± 0.010 | "
+                      "0.050 | 0.40 ± 0.10 | 25 % | **not met** |", text)
+        self.assertIn("| grass | exteroceptive | vio | 1.00 ± 0.50 | 1.50 | 0 of 3 |", text)
+        self.assertIn("| 25 % | met |", text)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <utility>
 
 namespace weaver::estimation {
 namespace {
@@ -15,6 +16,19 @@ bool IsFinite(const LegInertialMeasurement& m) {
     if (!p.allFinite()) return false;
   }
   return true;
+}
+
+// Median of the first n values (n >= 1; the mean of the middle two for even n), sorted in place
+// by insertion (n <= 6).
+double Median(std::array<double, kOdometryFeet>& v, int n) {
+  for (int i = 1; i < n; ++i) {
+    for (int j = i; j > 0 && v[static_cast<std::size_t>(j)] < v[static_cast<std::size_t>(j - 1)];
+         --j) {
+      std::swap(v[static_cast<std::size_t>(j)], v[static_cast<std::size_t>(j - 1)]);
+    }
+  }
+  const auto at = [&v](int k) { return v[static_cast<std::size_t>(k)]; };
+  return n % 2 == 1 ? at(n / 2) : 0.5 * (at(n / 2 - 1) + at(n / 2));
 }
 
 }  // namespace
@@ -44,14 +58,16 @@ LegOdometryStatus LegInertialOdometry::Update(const LegInertialMeasurement& m) {
     return LegOdometryStatus::kFirst;
   }
 
-  // Average the displacement implied by each foot that stayed on the ground.
+  // The displacement implied by each foot that stayed on the ground, per axis of W.
   const Mat3 R_WB_prev = FromRollPitchYaw(previous_.rpy_WB);
   const Mat3 R_WB = FromRollPitchYaw(m.rpy_WB);
-  Vec3 sum = Vec3::Zero();
+  std::array<std::array<double, kOdometryFeet>, 3> d{};
   int count = 0;
   for (std::size_t i = 0; i < m.p_BF.size(); ++i) {
     if (!m.stance[i] || !previous_.stance[i]) continue;
-    sum += R_WB_prev * previous_.p_BF[i] - R_WB * m.p_BF[i];
+    const Vec3 d_i = R_WB_prev * previous_.p_BF[i] - R_WB * m.p_BF[i];
+    for (int a = 0; a < 3; ++a)
+      d[static_cast<std::size_t>(a)][static_cast<std::size_t>(count)] = d_i[a];
     ++count;
   }
   previous_ = m;
@@ -59,7 +75,7 @@ LegOdometryStatus LegInertialOdometry::Update(const LegInertialMeasurement& m) {
     ++no_support_count_;
     return LegOdometryStatus::kNoSupport;
   }
-  estimate_.p_WB += sum / static_cast<double>(count);
+  for (int a = 0; a < 3; ++a) estimate_.p_WB[a] += Median(d[static_cast<std::size_t>(a)], count);
   return LegOdometryStatus::kUpdated;
 }
 

@@ -5,8 +5,11 @@
 ///   p_WB(t) + R_WB(t) p_BF(t) = p_WB(t-1) + R_WB(t-1) p_BF(t-1),
 /// and every such foot gives one estimate of the displacement
 ///   p_WB(t) - p_WB(t-1) = R_WB(t-1) p_BF(t-1) - R_WB(t) p_BF(t).
-/// The estimator averages it over the legs in stance at both ticks (foot slip and swing-phase
-/// contact errors average out; a foot that just touched down is not used until its second tick).
+/// The estimator takes the median, per axis of W, over the feet on the ground at both ticks (a
+/// foot that just touched down is not used until its second tick): one foot of three that slips
+/// or is wrongly taken as on the ground does not move the estimate, where the mean would carry
+/// a third of its error (with two feet the median is their mean). Which feet are on the ground
+/// is the caller's judgement (the controller: scheduled stance and loaded by (1)).
 /// Not in the paper, which uses visual-inertial odometry (sec 4.1.1).
 
 #include <array>

@@ -99,12 +99,29 @@ TEST(LegInertialOdometryTest, NoisyFootPositionsDriftLittle) {
     odometry.Update(m);
   }
   const double error = (odometry.estimate().p_WB - SyntheticWalk::TruePose(20.0).p_WB).norm();
-  // While the stance set is unchanged the per-tick noise telescopes (each reading is added once
-  // and subtracted once), so only the ~40 touch-down/lift-off events add a random walk of about
-  // 0.5 mm / 3 * sqrt(40) ~ 1 mm per axis. 1 cm is ten times that; a bias or a wrong sign would
-  // show as centimetres to metres over the 4 m walked.
-  EXPECT_LT(error, 0.01);
+  // The median picks a different foot from tick to tick, so the per-tick noise does not
+  // telescope as it would in a mean (each reading added once and subtracted once): it walks,
+  // about 2 cm over the 2000 ticks here (measured). 4 cm, 1 % of the 4 m walked, bounds that;
+  // a bias or a wrong sign would show as decimetres to metres.
+  EXPECT_LT(error, 0.04);
   EXPECT_GT(error, 0.0);
+}
+
+TEST(LegInertialOdometryTest, OneSlippingFootOfThreeOrMoreDoesNotMoveTheEstimate) {
+  // Foot 0 slides 1 mm per tick in B's x through each of its stances, while three to six feet
+  // are down: the median ignores it (a mean would carry a third to a sixth of it, ~0.2-0.4 m).
+  SyntheticWalk walk;
+  LegInertialOdometry odometry;
+  odometry.Reset(SyntheticWalk::TruePose(0.0));
+  double slid = 0.0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = k * kDt;
+    LegInertialMeasurement m = walk.Measure(t);
+    slid = m.stance[0] ? slid + 1e-3 : 0.0;
+    m.p_BF[0].x() += slid;
+    odometry.Update(m);
+  }
+  EXPECT_LT((odometry.estimate().p_WB - SyntheticWalk::TruePose(20.0).p_WB).norm(), 1e-9);
 }
 
 TEST(LegInertialOdometryTest, HoldsPositionWithoutSupportAndRejectsBadInput) {

@@ -246,12 +246,14 @@ TEST(AggregateTest, SummaryJsonRoundTripKeepsTheOdometryEvaluation) {
   EXPECT_EQ(ToJson(back), ToJson(s));
   EXPECT_FALSE(back.odometry.front_end.present);
   // The VIO front end's block, written and read through its field list.
-  s.odometry.front_end = {true, 151, 120, 150.0, 23.6, 126.4, 87.1, 38.0, 0.14, 71.4, 36.7, 20.9};
+  s.odometry.front_end = {true, 151,  120,  0.98, 150.0, 23.6, 126.4,
+                          87.1, 38.0, 0.14, 71.4, 36.7,  20.9};
   const RunSummary with_front_end = RunSummaryFromJson(ToJson(s));
   const VioFrontEndSummary& f = with_front_end.odometry.front_end;
   EXPECT_TRUE(f.present);
   EXPECT_EQ(f.frames, 151u);
   EXPECT_EQ(f.blind_frames, 120u);
+  EXPECT_DOUBLE_EQ(f.leg_factor_share, 0.98);
   EXPECT_DOUBLE_EQ(f.tracked, 23.6);
   EXPECT_DOUBLE_EQ(f.stereo_matched, 0.14);
   EXPECT_DOUBLE_EQ(f.stereo_refine_failed, 20.9);

@@ -239,6 +239,7 @@ OdometrySummary EvaluateOdometry(const sim::World& world, const stack::Controlle
     f.present = true;
     f.frames = c->frames;
     f.blind_frames = c->blind_frames;
+    f.leg_factor_share = static_cast<double>(c->leg_factor_frames) / n;
     f.features = static_cast<double>(c->features) / n;
     f.tracked = static_cast<double>(c->features_tracked) / n;
     f.detected = static_cast<double>(c->features_detected) / n;

@@ -134,6 +134,7 @@ struct VioFrontEndSummary {
   bool present = false;
   std::uint64_t frames = 0;        ///< stereo frames through the odometry
   std::uint64_t blind_frames = 0;  ///< of those, too few usable features
+  double leg_factor_share = 0.0;   ///< share of the frames whose keyframe got a leg factor [-]
   double features = 0.0;           ///< features handed to the estimator per frame
   double tracked = 0.0;            ///< carried over from the previous frame, per frame
   double detected = 0.0;           ///< new, per frame
@@ -151,6 +152,7 @@ struct VioFrontEndSummary {
   static void VisitFields(Self& self, V&& v) {
     v("frames", self.frames);
     v("blind_frames", self.blind_frames);
+    v("leg_factor_share", self.leg_factor_share);
     v("features_per_frame", self.features);
     v("tracked_per_frame", self.tracked);
     v("detected_per_frame", self.detected);

@@ -61,6 +61,10 @@ TEST(RunTest, NavigatesOnTheVisualInertialOdometryWithLittleDrift) {
   ASSERT_TRUE(f.present);
   EXPECT_GE(f.frames, 90u);
   EXPECT_LT(f.blind_frames, f.frames / 10);
+  // Most keyframes carry the legs' velocity: all but those whose 0.1 s had a tick without a
+  // loaded stance foot (about one in six here, 0.83 measured; before the velocity was taken
+  // over the period ending at the frame, one in fifteen had it).
+  EXPECT_GT(f.leg_factor_share, 0.7);
   EXPECT_GT(f.features, 100.0);
   EXPECT_GT(f.tracked, 0.5 * f.features);
   EXPECT_GT(f.stereo_matched, 0.5);

@@ -208,8 +208,9 @@ void Controller::Estimate(const Measurements& m, double dt) {
   EstimatePose(m, dt);
 }
 
-// The pose of the selected odometry. Leg-inertial: stance flags of the previous tick (the
-// ones the feet were commanded with), foot tips of this tick. VIO: the leg-inertial pose under
+// The pose of the selected odometry. Leg-inertial: the feet in stance by the previous tick's
+// flags (the ones they were commanded with) that the foot force of (1) finds loaded, foot tips
+// of this tick. VIO: the leg-inertial pose under
 // the visual-inertial odometry's correction.
 void Controller::EstimatePose(const Measurements& m, double dt) {
   const estimation::PoseEstimate external = ExternalPoseOf(m);
@@ -234,9 +235,15 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
     estimation::LegInertialMeasurement lm;
     lm.stamp = m.t;
     lm.rpy_WB = RollPitchYaw{data_.roll, data_.pitch, data_.imu_yaw};
+    // Up in B: the third row of the gravity-aligned frame's rotation from B.
+    const Vec3 up_B =
+        FromRollPitchYaw(RollPitchYaw{data_.roll, data_.pitch, 0.0}).row(2).transpose();
+    const double load_min = config_.controller.stance_load_min;
     for (LegId leg : kAllLegs) {
       lm.p_BF[Idx(leg)] = data_.legs[leg].p_BF;
-      lm.stance[Idx(leg)] = data_.stance[leg];
+      data_.contact[leg] =
+          data_.stance[leg] && (load_min <= 0.0 || up_B.dot(data_.legs[leg].F_B) >= load_min);
+      lm.stance[Idx(leg)] = data_.contact[leg];
     }
     const estimation::LegOdometryStatus status = leg_odometry_.Update(lm);
     if (leg_odometry_.estimate().valid) data_.pose = leg_odometry_.estimate();

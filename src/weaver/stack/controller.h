@@ -211,7 +211,10 @@ struct ControllerData {
   // Stride.
   gait::BodyTwist twist;  ///< executed by the stride generator
   PerLeg<bool> stance{};  ///< foot nominally on the ground (all down at the tripod switch)
-  int num_stance = 0;     ///< legs in stance at the end of the tick
+  /// Foot on the ground as the odometry takes it: stance by the previous tick's schedule and
+  /// loaded (controller.stance_load_min along gravity, by the foot force of (1)).
+  PerLeg<bool> contact{};
+  int num_stance = 0;  ///< legs in stance at the end of the tick
   // Proprioceive.
   perception::ProprioceptiveState proprio;  ///< features, r_p, h_p (14)-(18), Algorithm 1
   // Incline.

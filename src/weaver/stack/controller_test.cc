@@ -7,10 +7,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "weaver/common/angles.h"
+#include "weaver/estimation/leg_state.h"
 #include "weaver/kinematics/leg_kinematics.h"
+#include "weaver/vio/vio_types.h"
 
 // Counts heap allocations of this test binary, to check that Update() allocates nothing.
 // The replacement pair is malloc/free based on purpose; GCC cannot see that both are replaced.
@@ -37,6 +40,10 @@ constexpr double kDt = 0.01;  // 100 Hz control tick
 struct KinematicRobot {
   Measurements m;
   double yaw = 0.0;
+  /// With a model: the joint torques hold this load [N] along B's z on every foot the
+  /// controller holds in stance (tau = -J_v^T F, estimation/leg_state.h), 0 on the others.
+  const model::RobotModel* model = nullptr;
+  double stance_load = 0.0;
   void Advance(const Controller& c) {
     const gait::BodyTwist& tw = c.data().twist;
     Vec3& p = m.external_pose.p_WB;
@@ -45,10 +52,25 @@ struct KinematicRobot {
     yaw += kDt * tw.yaw_rate;
     m.external_pose.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
     m.joints.q = c.commands().q_goal;
+    if (model != nullptr) LoadStanceFeet(c);
     m.t += kDt;
     m.imu.stamp = m.t;
     m.joints.stamp = {m.t, m.t};
     m.external_pose.stamp = m.t;
+  }
+  void LoadStanceFeet(const Controller& c) {
+    m.joints.tau.fill(0.0);
+    for (LegId leg : kAllLegs) {
+      if (!c.data().stance[leg]) continue;
+      const Vec5 q = estimation::LegJoints(m.joints.q, leg);
+      Vec3 p_LF;
+      const Mat65 J_L = kinematics::FootJacobian(model->leg_geometry(), q, &p_LF);
+      const Vec3 F_L = model->X_BL(leg).linear().transpose() * Vec3(0.0, 0.0, stance_load);
+      const Vec5 tau = -J_L.topRows<3>().transpose() * F_L;
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        m.joints.tau[static_cast<std::size_t>(JointIndex(leg, static_cast<JointId>(j)))] = tau[j];
+      }
+    }
   }
 };
 
@@ -85,6 +107,8 @@ class ControllerTest : public ::testing::Test {
  protected:
   ControllerTest() : model_(model::RobotConfig{}) {
     config_.adaptation.mode = adaptation::AdaptationMode::kNonAdaptive;
+    // The kinematic robot reports its pose; the odometries have tests of their own below.
+    config_.controller.odometry = estimation::OdometrySource::kGroundTruth;
     robot_.m.external_pose.available = true;
     robot_.m.external_pose.p_WB = Vec3(0.5, 0.0, 0.22);
     robot_.m.imu.stamp = 0.0;  // fresh samples at t = 0
@@ -205,6 +229,8 @@ TEST_F(ControllerTest, LegInertialOdometryIsOwnedByTheController) {
   // The controller navigates on its own estimate: with the external pose frozen at the start,
   // the leg-inertial pose still advances along the path as the feet push the body.
   config_.controller.odometry = estimation::OdometrySource::kLegInertial;
+  robot_.model = &model_;
+  robot_.stance_load = 30.0;  // a tripod carrying the robot's weight
   Controller c(config_, model_);
   c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
   estimation::PoseEstimate start;
@@ -220,6 +246,45 @@ TEST_F(ControllerTest, LegInertialOdometryIsOwnedByTheController) {
   EXPECT_TRUE(c.data().pose.valid);
   EXPECT_GT(c.data().pose.p_WB.x(), start.p_WB.x() + 0.3);
   EXPECT_NEAR(c.data().pose.p_WB.y(), 0.0, 0.05);
+}
+
+TEST_F(ControllerTest, OnlyLoadedStanceFeetCarryTheLegOdometry) {
+  // The servos report no load on any foot (the feet hang in the air): the gait still walks
+  // them through stance, but no foot is on the ground, so the leg-inertial pose stays put;
+  // with controller.stance_load_min 0 the schedule alone moves it.
+  config_.controller.odometry = estimation::OdometrySource::kLegInertial;
+  auto walk = [this](double load_min, double load) {
+    config_.controller.stance_load_min = load_min;
+    KinematicRobot robot = robot_;
+    robot.model = &model_;
+    robot.stance_load = load;
+    Controller c(config_, model_);
+    c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
+    estimation::PoseEstimate start;
+    start.p_WB = robot.m.external_pose.p_WB;
+    start.valid = true;
+    c.SetInitialPose(start);
+    robot.m.joints.q = c.standing_goals();
+    int contact_ticks = 0;
+    for (int i = 0; i < 600; ++i) {
+      c.Update(robot.m, kDt);
+      robot.Advance(c);
+      for (LegId leg : kAllLegs) contact_ticks += c.data().contact[leg];
+    }
+    return std::pair{c.data().pose.p_WB.x() - start.p_WB.x(), contact_ticks};
+  };
+  const auto [unloaded_dx, unloaded_contacts] = walk(8.0, 0.0);
+  EXPECT_EQ(unloaded_contacts, 0);
+  EXPECT_NEAR(unloaded_dx, 0.0, 1e-9);
+  const auto [schedule_dx, schedule_contacts] = walk(0.0, 0.0);
+  EXPECT_GT(schedule_contacts, 1800);  // at least three feet on every tick
+  EXPECT_GT(schedule_dx, 0.3);
+  // A load just under the bound is no contact, just over it is (the law is along gravity: the
+  // IMU is level here, so along B's z).
+  EXPECT_EQ(walk(8.0, 7.9).second, 0);
+  const auto [loaded_dx, loaded_contacts] = walk(8.0, 8.1);
+  EXPECT_EQ(loaded_contacts, schedule_contacts);
+  EXPECT_NEAR(loaded_dx, schedule_dx, 0.01);  // the loads move the impedance law's goals a little
 }
 
 TEST_F(ControllerTest, StereoFrameOfTheWrongSizeIsRejected) {
@@ -303,6 +368,8 @@ TEST_F(ControllerTest, UpdateAllocatesNothing) {
   // IMU so that the foot plane changes and the inclination law reruns its foot alignments.
   config_.adaptation.mode = adaptation::AdaptationMode::kCombined;
   config_.controller.odometry = estimation::OdometrySource::kLegInertial;
+  robot_.model = &model_;
+  robot_.stance_load = 30.0;
   Controller c(config_, model_);
   c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
   robot_.m.joints.q = c.standing_goals();
@@ -367,6 +434,39 @@ TEST(ControllerVioTest, AnOdometryBlindBeyondItsBoundStopsTheRobot) {
   EXPECT_LT(stop_t, 2.0 + 3 * kDt);
   EXPECT_GT(c.faults().vio_blind_ticks, 90u);
   EXPECT_LT(c.faults().vio_blind_ticks, 110u);
+}
+
+TEST(ControllerVioTest, EveryFrameGetsTheLegsVelocityOverThePeriodEndingAtIt) {
+  // The legs' velocity is taken over vio.leg_velocity_period (0.1 s) ending at each frame's
+  // tick, so every keyframe gets its leg factor whatever the camera rate (here 6.7 Hz, frames
+  // every 15 ticks, which periods counted from the start would miss every other time).
+  StackConfig config;
+  config.controller.odometry = estimation::OdometrySource::kVio;
+  const model::RobotModel model(config.robot, model::CameraConfig{});
+  Controller c(config, model);
+  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
+  KinematicRobot robot;
+  robot.model = &model;
+  robot.stance_load = 30.0;
+  robot.m.joints.q = c.standing_goals();
+  robot.m.external_pose.available = true;
+  robot.m.imu.stamp = 0.0;
+  robot.m.joints.stamp = {0.0, 0.0};
+  const model::StereoIntrinsics& k = model.camera_intrinsics();
+  SyntheticPair pair(k.width, k.height, 12);
+  robot.m.imu.f_I = Vec3(0.0, 0.0, kGravity);  // level; the body's accelerations left out
+  for (int i = 0; i < 300; ++i) {
+    ++robot.m.imu.count;
+    c.Update(robot.m, kDt);
+    if (i % 15 == 14) {
+      pair.frame.stamp = robot.m.t;
+      c.ProcessStereoFrame(pair.frame);
+    }
+    robot.Advance(c);
+  }
+  ASSERT_NE(c.vio_counters(), nullptr);
+  EXPECT_EQ(c.vio_counters()->frames, 20u);
+  EXPECT_EQ(c.vio_counters()->leg_factor_frames, 20u);
 }
 
 }  // namespace

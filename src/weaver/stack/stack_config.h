@@ -26,9 +26,18 @@ struct ControllerConfig {
   /// inertial-leg odometry, the paper's sec 4.1.1 with leg factors), leg-inertial (IMU yaw +
   /// stance-leg kinematics) or ground-truth (simulator pose; ablations only, labelled in every
   /// output).
-  /// Default ground-truth, not vio: on the grass course the cameras are blind for most frames
-  /// and the odometry drifts 36 ± 20 % and makes 11 of 15 runs fall (docs/results.md).
-  estimation::OdometrySource odometry = estimation::OdometrySource::kGroundTruth;
+  /// Default vio, the paper's kind of estimate. On the grass course the cameras are blind for
+  /// most frames and the window runs on the IMU and the loaded stance legs: it drifts more than
+  /// on the testbed there, but every run finishes (docs/vio.md).
+  estimation::OdometrySource odometry = estimation::OdometrySource::kVio;
+  /// A foot the gait holds in stance counts as on the ground for the odometries (leg-inertial,
+  /// and through it vio's leg factor) only while the ground force of (1) along gravity is at
+  /// least this [N]; 0 takes the gait schedule alone. Chosen: the mean error of that estimate
+  /// on a stance foot walking flat ground, 8.3 N of 25.4 N (docs/results.md, section 8), so a
+  /// foot read as loaded carries weight. A scheduled stance foot that has lifted early, not yet
+  /// landed, or hangs over a hole moves with the leg, not with the ground, and made the legs
+  /// overstate the speed by half in high grass (docs/vio.md).
+  double stance_load_min = 8.0;
   /// The next step is walked slower when the last step's lowest NESM fell below this [m]; 0
   /// turns the rule off. Chosen (the paper gives no bound) so that the rule never acts on flat
   /// ground: 60 % of the lowest per-step NESM minimum measured walking flat ground on the
@@ -71,6 +80,11 @@ struct ControllerConfig {
             {"-", {}, "enable the inclination controller (sec 4.2.3)"});
     v.Enum("odometry", odometry, estimation::kOdometrySourceNames,
            "pose source of the path follower");
+    v.Field("stance_load_min", stance_load_min,
+            {"N",
+             {0.0, 1000.0},
+             "odometry: a stance foot is on the ground above this load of (1) (0: gait only; "
+             "chosen)"});
     v.Field("nesm_slow_below", nesm_slow_below,
             {"m",
              {0.0, 0.5},

@@ -1,5 +1,6 @@
 #include "weaver/stack/vio_feed.h"
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "weaver/vio/visual_inertial_odometry.h"
@@ -65,9 +66,9 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
   s.q_WB = QuaternionOf(start);
   odometry_->Initialize(s);
   anchor_.Reset();
-  period_p_WB_ = start.p_WB;
-  period_start_ = start.stamp;
-  period_support_ticks_ = period_ticks_ = 0;
+  leg_history_[0] = LegSample{start.stamp, start.p_WB, false};
+  leg_newest_ = 0;
+  leg_samples_ = 1;
   started_ = true;
 }
 
@@ -78,31 +79,38 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
     imu_count_ = m.imu.count;
     odometry_->QueueImu(vio::ImuMeasurement{m.imu.stamp, m.imu.omega_I, m.imu.f_I});
   }
-  // The stance legs' velocity over the period, in B of the period's end: yaw errors of the
-  // leg-inertial pose cancel (the same attitude rotated the displacement into W).
-  ++period_ticks_;
-  if (support) ++period_support_ticks_;
-  const double span = m.t - period_start_;
-  if (span >= config_.leg_velocity_period) {
-    // Only periods the legs supported throughout are measurements (no flight, no slip guess).
-    if (period_support_ticks_ == period_ticks_ && span > 0.0) {
-      const Vec3 v_W = (leg_pose.p_WB - period_p_WB_) / span;
-      vio::LegVelocity v;
-      v.stamp = m.t - 0.5 * span;
-      v.v_WB_B = QuaternionOf(leg_pose).conjugate() * v_W;
-      v.sigma = config_.leg_velocity_sigma;
-      v.num_stance = period_support_ticks_;
-      odometry_->QueueLegVelocity(v);
-    }
-    period_p_WB_ = leg_pose.p_WB;
-    period_start_ = m.t;
-    period_support_ticks_ = period_ticks_ = 0;
-  }
+  leg_newest_ = (leg_newest_ + 1) % kLegHistory;
+  leg_history_[static_cast<std::size_t>(leg_newest_)] = LegSample{m.t, leg_pose.p_WB, support};
+  leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
   return anchor_.Apply(leg_pose, dt);
+}
+
+// The stance legs' velocity over the period ending at the newest tick, in B of that tick: yaw
+// errors of the leg-inertial pose cancel (the same attitude rotated the displacement into W).
+// Only periods the legs supported throughout are measurements (no flight, no slip guess).
+void VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
+  if (leg_samples_ == 0) return;
+  const LegSample& newest = leg_history_[static_cast<std::size_t>(leg_newest_)];
+  for (int k = 0; k + 1 < leg_samples_; ++k) {
+    const LegSample& later =
+        leg_history_[static_cast<std::size_t>((leg_newest_ - k + kLegHistory) % kLegHistory)];
+    if (!later.support) return;
+    const LegSample& start =
+        leg_history_[static_cast<std::size_t>((leg_newest_ - k - 1 + kLegHistory) % kLegHistory)];
+    const double span = newest.t - start.t;
+    if (span + 1e-9 < config_.leg_velocity_period) continue;
+    vio::LegVelocity v;
+    v.stamp = newest.t - 0.5 * span;
+    v.v_WB_B = QuaternionOf(leg_pose).conjugate() * ((newest.p_WB - start.p_WB) / span);
+    v.sigma = config_.leg_velocity_sigma;
+    odometry_->QueueLegVelocity(v);
+    return;
+  }
 }
 
 bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose) {
   if (!started_ || frame.left == nullptr || frame.right == nullptr) return false;
+  QueueLegVelocity(leg_pose);
   const int type = frame.channels == 3 ? CV_8UC3 : CV_8UC1;
   // The frame's buffers belong to the robot; cv::Mat headers over them copy nothing.
   const cv::Mat left(frame.height, frame.width, type, const_cast<std::uint8_t*>(frame.left));

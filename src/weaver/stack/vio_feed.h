@@ -3,11 +3,14 @@
 /// what it hands the odometry at control rate and at camera rate, and how the odometry's
 /// camera-rate fixes become the control-rate navigation pose.
 ///
-///   tick:  the IMU sample (when a new one arrived) and the stance legs' body velocity
-///          (leg-inertial displacement over vio.leg_velocity_period, expressed in B) are queued;
-///          the navigation pose is the leg-inertial pose under the OdometryAnchor's correction.
-///   frame: the RGB pair is converted to gray and run through the odometry; its pose of B at
-///          the frame corrects the anchor against the leg-inertial pose of the same tick.
+///   tick:  the IMU sample (when a new one arrived) is queued and the leg-inertial pose is
+///          kept in a fixed history; the navigation pose is the leg-inertial pose under the
+///          OdometryAnchor's correction.
+///   frame: the stance legs' body velocity over the vio.leg_velocity_period that ends at the
+///          frame's tick (leg-inertial displacement, expressed in B) is queued, so that every
+///          keyframe whose period the legs supported gets its leg factor; then the RGB pair is
+///          converted to gray and run through the odometry; its pose of B at the frame
+///          corrects the anchor against the leg-inertial pose of the same tick.
 ///          With vio.correct_when_blind off, a frame with too few features corrects nothing:
 ///          the legs carry the pose through a blind spell, and the next frame that tracks is
 ///          linked to the pose the legs reached (OdometryAnchor::Relink), so that only the
@@ -15,6 +18,7 @@
 ///
 /// The tick side allocates nothing and throws nothing.
 
+#include <array>
 #include <memory>
 
 #include "weaver/common/angles.h"
@@ -65,11 +69,23 @@ class VioFeed {
   estimation::OdometryAnchor anchor_;
   bool started_ = false;
   std::uint64_t imu_count_ = 0;
-  // Leg velocity: the leg pose and time at the start of the averaging period.
-  Vec3 period_p_WB_ = Vec3::Zero();
-  double period_start_ = 0.0;
-  int period_support_ticks_ = 0;
-  int period_ticks_ = 0;
+
+  /// One tick of the leg-inertial pose: its time, position, and whether the legs supported
+  /// the step from the previous tick to this one.
+  struct LegSample {
+    double t = 0.0;
+    Vec3 p_WB = Vec3::Zero();
+    bool support = false;
+  };
+  /// Ticks of history: vio.leg_velocity_period (at most 1 s) at control rates up to 500 Hz.
+  static constexpr int kLegHistory = 512;
+  /// Queues the legs' velocity over the period ending at the newest tick, when they supported
+  /// all of it; `leg_pose` is that tick's pose.
+  void QueueLegVelocity(const estimation::PoseEstimate& leg_pose);
+
+  std::array<LegSample, kLegHistory> leg_history_{};
+  int leg_newest_ = -1;  ///< index of the newest sample
+  int leg_samples_ = 0;  ///< samples held
 };
 
 }  // namespace weaver::stack

@@ -177,6 +177,7 @@ void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
     }
   }
   if (best == nullptr) return;
+  ++counters_.leg_factors;
   // The leg velocity of B moved to the IMU point: v_WI_I = v_WB_B + omega x p_BI.
   const Vec3 bg(kf.speed_bias[3], kf.speed_bias[4], kf.speed_bias[5]);
   const Vec3 omega = GyroAt(best->stamp) - bg;

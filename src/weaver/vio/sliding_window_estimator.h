@@ -57,6 +57,7 @@ struct EstimatorCounters {
   std::int64_t rejected_features = 0;     ///< features with non-finite values
   std::int64_t rejected_imu = 0;          ///< IMU samples rejected (non-finite, stamp order)
   std::int64_t rejected_legs = 0;         ///< leg velocities rejected (non-finite, sigma <= 0)
+  std::int64_t leg_factors = 0;           ///< keyframes that got a leg velocity factor
   std::int64_t outlier_observations = 0;  ///< observations dropped after a solve
   std::int64_t marginalisations = 0;      ///< keyframes marginalised
   std::int64_t diverged = 0;              ///< divergences declared

@@ -24,8 +24,8 @@ struct EstimatorConfig {
   int min_tracked = 12;        ///< fewer usable features: vision lost (IMU and legs only)
   double min_disparity = 1.0;  ///< smallest disparity that initialises a landmark [px]
   /// Furthest leg measurement from a keyframe stamp [s]. 0.06: the controller averages the legs
-  /// over vio.leg_velocity_period (0.1 s) and stamps the middle, 0.05 s before a frame that
-  /// ends a period; at 0.03 no leg factor ever reached a keyframe.
+  /// over the vio.leg_velocity_period (0.1 s) that ends at each frame's tick and stamps the
+  /// middle, 0.05 s before the frame; at 0.03 no leg factor ever reached a keyframe.
   double leg_max_gap = 0.06;
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
@@ -108,7 +108,7 @@ struct VioConfig {
     v.Field("leg_velocity_sigma", leg_velocity_sigma,
             {"m/s", {0.001, 10.0}, "std of the stance legs' body velocity per axis (chosen)"});
     v.Field("leg_velocity_period", leg_velocity_period,
-            {"s", {0.01, 5.0}, "stance velocity averaged over this long (chosen)"});
+            {"s", {0.01, 1.0}, "stance velocity averaged over this long (chosen)"});
     v.Field("max_blind_time", max_blind_time,
             {"s", {0.1, 3600.0}, "blind or without frames this long: odometry lost (chosen)"});
     v.Field("blind_after", blind_after,

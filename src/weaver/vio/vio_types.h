@@ -83,6 +83,7 @@ struct NavState {
 struct VioCounters {
   std::uint64_t frames = 0;             ///< stereo frames processed
   std::uint64_t blind_frames = 0;       ///< frames with too few features (IMU and legs only)
+  std::uint64_t leg_factor_frames = 0;  ///< frames whose keyframe got a leg velocity factor
   std::uint64_t diverged = 0;           ///< frames the estimator judged diverged (it restarts)
   std::uint64_t imu_dropped = 0;        ///< IMU samples lost to a full ring
   std::uint64_t legs_dropped = 0;       ///< leg velocities lost to a full ring

@@ -108,6 +108,7 @@ EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
   last_features_ = &features;
   const EstimatorStatus status = estimator_->AddFrame(features);
   ++counters_.frames;
+  counters_.leg_factor_frames = static_cast<std::uint64_t>(estimator_->counters().leg_factors);
   counters_.features_tracked += static_cast<std::uint64_t>(features.tracked);
   counters_.features_rejected += static_cast<std::uint64_t>(features.rejected);
   counters_.features_detected += static_cast<std::uint64_t>(features.detected);
