@@ -76,8 +76,10 @@ nlohmann::json FaultsJson(const stack::ControllerFaults& f) {
 }
 
 // The configuration of a robot run: the file and overrides, the mode of --mode (cameras
-// required for the modes that see), and leg-inertial odometry (a robot has no ground truth).
-experiments::WeaverConfig RobotConfigOf(const RobotOptions& o) {
+// required for the modes that see), and the odometry: the config's vio (the default) when both
+// cameras are given, leg-inertial without them; ground truth is refused (a robot has none).
+// `vio_without_cameras`: the config asked for vio and no cameras were given.
+experiments::WeaverConfig RobotConfigOf(const RobotOptions& o, bool* vio_without_cameras) {
   experiments::WeaverConfig config = experiments::LoadWeaverConfig(o.config_path, o.overrides);
   const std::optional<adaptation::AdaptationMode> mode = adaptation::ParseMode(o.mode);
   if (!mode) {
@@ -92,8 +94,15 @@ experiments::WeaverConfig RobotConfigOf(const RobotOptions& o) {
                       {"--mode: value '" + o.mode + "' needs --left-camera and --right-camera"});
   }
   config.stack.adaptation.mode = *mode;
-  // No ground truth on a robot: the path follower runs on the controller's own estimate.
-  config.stack.controller.odometry = estimation::OdometrySource::kLegInertial;
+  estimation::OdometrySource& odometry = config.stack.controller.odometry;
+  if (odometry == estimation::OdometrySource::kGroundTruth) {
+    throw ConfigError("command line",
+                      {"controller.odometry: value 'ground-truth' is not available on a robot "
+                       "(one of {vio, leg-inertial})"});
+  }
+  const bool cameras = !o.left_camera.empty() && !o.right_camera.empty();
+  *vio_without_cameras = odometry == estimation::OdometrySource::kVio && !cameras;
+  if (*vio_without_cameras) odometry = estimation::OdometrySource::kLegInertial;
   return config;
 }
 
@@ -120,7 +129,8 @@ estimation::PoseEstimate StartPose(const experiments::WeaverConfig& config) {
 }  // namespace
 
 int RobotCommand(const RobotOptions& o) {
-  const experiments::WeaverConfig config = RobotConfigOf(o);
+  bool vio_without_cameras = false;
+  const experiments::WeaverConfig config = RobotConfigOf(o, &vio_without_cameras);
   const hardware::HardwareConfig hw = hardware::LoadHardwareConfig(o.hardware_config);
   const sim::Scenario scenario = sim::LoadScenario(o.scenario);
 
@@ -151,7 +161,12 @@ int RobotCommand(const RobotOptions& o) {
   result["mode"] = o.mode;
   result["scenario"] = scenario.name;
   result["dry_run"] = o.dry_run;
-  result["odometry"] = "leg-inertial";
+  result["odometry"] = estimation::OdometrySourceName(config.stack.controller.odometry);
+  if (vio_without_cameras) {
+    const char* why = "leg-inertial: the vio needs --left-camera and --right-camera";
+    result["odometry_note"] = why;
+    std::fprintf(stderr, "weaver robot: odometry %s\n", why);
+  }
   int code = 0;
   {
     hardware::StopOnSignals signals(&robot);

@@ -127,6 +127,8 @@ case "$case_name" in
     expect_err "--mode: value 'turbo'"
     expect_exit 2 "$weaver" robot "${devs[@]}" --mode exteroceptive --out "$tmp/r0"
     expect_err "needs --left-camera and --right-camera"
+    expect_exit 2 "$weaver" robot "${devs[@]}" --set controller.odometry=ground-truth --out "$tmp/r0"
+    expect_err "controller.odometry: value 'ground-truth' is not available on a robot"
     # Dry run: everything is read and checked, torque stays off.
     expect_exit 0 "$weaver" robot "${devs[@]}" --dry-run --max-time 2 --out "$tmp/dry"
     grep -q '"outcome": "timeout"' "$tmp/dry/robot.json" || fail "dry run: $(cat "$tmp/dry/robot.json")"
@@ -141,7 +143,10 @@ case "$case_name" in
     moved=$(sed -n 's/.*"distance_estimate_m": \([0-9.e-]*\).*/\1/p' "$tmp/walk/robot.json")
     awk -v d="$moved" 'BEGIN { exit !(d > 0.05) }' || fail "walked only ${moved} m"
     grep -q '"torque_off_confirmed": true' "$tmp/walk/robot.json" || fail "torque not off"
+    # The default odometry is vio; without cameras the robot says so and walks on its legs.
     grep -q '"odometry": "leg-inertial"' "$tmp/walk/robot.json" || fail "odometry not recorded"
+    grep -q '"odometry_note": "leg-inertial: the vio needs --left-camera and --right-camera"' \
+      "$tmp/walk/robot.json" || fail "no note on the odometry: $(cat "$tmp/walk/robot.json")"
     # SIGINT mid-walk: sit down, torque off, exit 1, outcome interrupted.
     "$weaver" robot "${devs[@]}" --scenario "$data/flat_1m.yaml" --mode non-adaptive \
       --out "$tmp/int" > "$tmp/out" 2> "$tmp/err" &
