@@ -75,11 +75,14 @@ struct EstimatorConfig {
 struct VioConfig {
   FeatureTrackerConfig tracker;  ///< front end
   EstimatorConfig estimator;     ///< sliding window
-  /// Std of the stance legs' body velocity per axis [m/s]. Chosen: the leg-inertial odometry
-  /// drifts about 5 % of the distance on the testbed (docs/results.md), 0.015 m/s at 0.3 m/s,
-  /// and the 50 Hz, 4096-count joint readings differentiated over 0.1 s add about as much again;
-  /// 0.05 m/s covers both with margin.
-  double leg_velocity_sigma = 0.05;
+  /// Std of the stance legs' body velocity per axis [m/s]. Measured: the RMS error of the
+  /// velocity this feed queues against the simulator's body velocity, walking the flat
+  /// calibration course (scenarios/calibration/flat.yaml, non-adaptive, seed 1): 0.027 m/s
+  /// forward (0.016 of it a bias: the legs see 9 % less speed than the body makes) and 0.007
+  /// m/s sideways, 0.020 over the two axes (docs/vio.md, "Legs' weight"). Until 2026-12-24 it
+  /// was an estimate, 0.05, under which the blind window's sideways velocity ran 17-31 mm/s
+  /// off the legs' on grass.
+  double leg_velocity_sigma = 0.02;
   /// The stance legs' velocity is averaged over this long before it enters the window [s].
   double leg_velocity_period = 0.1;
   /// Blind (or without frames) longer than this, the odometry counts as lost [s]. Chosen so the
@@ -106,7 +109,9 @@ struct VioConfig {
     v.Section("tracker", tracker, "feature front end: KLT tracks, stereo matches, outliers");
     v.Section("estimator", estimator, "sliding-window estimator (Ceres), IMU and leg factors");
     v.Field("leg_velocity_sigma", leg_velocity_sigma,
-            {"m/s", {0.001, 10.0}, "std of the stance legs' body velocity per axis (chosen)"});
+            {"m/s",
+             {0.001, 10.0},
+             "std of the stance legs' body velocity per axis (measured on flat ground)"});
     v.Field("leg_velocity_period", leg_velocity_period,
             {"s", {0.01, 1.0}, "stance velocity averaged over this long (chosen)"});
     v.Field("max_blind_time", max_blind_time,
