@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <utility>
 #include <vector>
@@ -114,6 +115,19 @@ class ControllerTest : public ::testing::Test {
     robot_.m.imu.stamp = 0.0;  // fresh samples at t = 0
     robot_.m.joints.stamp = {0.0, 0.0};
   }
+  /// A controller on the path (0, 0)-(3, 0) starting at `robot`'s external pose, with
+  /// `robot`'s joints at its standing goals.
+  std::unique_ptr<Controller> OnPathAt(KinematicRobot& robot) {
+    auto c = std::make_unique<Controller>(config_, model_);
+    c->SetPath({{0.0, 0.0}, {3.0, 0.0}});
+    estimation::PoseEstimate start;
+    start.p_WB = robot.m.external_pose.p_WB;
+    start.valid = true;
+    c->SetInitialPose(start);
+    robot.m.joints.q = c->standing_goals();
+    return c;
+  }
+
   StackConfig config_;
   model::RobotModel model_;
   KinematicRobot robot_;
@@ -231,20 +245,16 @@ TEST_F(ControllerTest, LegInertialOdometryIsOwnedByTheController) {
   config_.controller.odometry = estimation::OdometrySource::kLegInertial;
   robot_.model = &model_;
   robot_.stance_load = 30.0;  // a tripod carrying the robot's weight
-  Controller c(config_, model_);
-  c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
-  estimation::PoseEstimate start;
-  start.p_WB = robot_.m.external_pose.p_WB;
-  start.valid = true;
-  c.SetInitialPose(start);
-  robot_.m.joints.q = c.standing_goals();
+  const Vec3 start = robot_.m.external_pose.p_WB;
+  const std::unique_ptr<Controller> controller = OnPathAt(robot_);
+  Controller& c = *controller;
   for (int i = 0; i < 600; ++i) {
     c.Update(robot_.m, kDt);
     robot_.Advance(c);
-    robot_.m.external_pose.p_WB = start.p_WB;  // a wrong external pose must not matter
+    robot_.m.external_pose.p_WB = start;  // a wrong external pose must not matter
   }
   EXPECT_TRUE(c.data().pose.valid);
-  EXPECT_GT(c.data().pose.p_WB.x(), start.p_WB.x() + 0.3);
+  EXPECT_GT(c.data().pose.p_WB.x(), start.x() + 0.3);
   EXPECT_NEAR(c.data().pose.p_WB.y(), 0.0, 0.05);
 }
 
@@ -258,20 +268,16 @@ TEST_F(ControllerTest, OnlyLoadedStanceFeetCarryTheLegOdometry) {
     KinematicRobot robot = robot_;
     robot.model = &model_;
     robot.stance_load = load;
-    Controller c(config_, model_);
-    c.SetPath({{0.0, 0.0}, {3.0, 0.0}});
-    estimation::PoseEstimate start;
-    start.p_WB = robot.m.external_pose.p_WB;
-    start.valid = true;
-    c.SetInitialPose(start);
-    robot.m.joints.q = c.standing_goals();
+    const double start_x = robot.m.external_pose.p_WB.x();
+    const std::unique_ptr<Controller> controller = OnPathAt(robot);
+    Controller& c = *controller;
     int contact_ticks = 0;
     for (int i = 0; i < 600; ++i) {
       c.Update(robot.m, kDt);
       robot.Advance(c);
       for (LegId leg : kAllLegs) contact_ticks += c.data().contact[leg];
     }
-    return std::pair{c.data().pose.p_WB.x() - start.p_WB.x(), contact_ticks};
+    return std::pair{c.data().pose.p_WB.x() - start_x, contact_ticks};
   };
   const auto [unloaded_dx, unloaded_contacts] = walk(8.0, 0.0);
   EXPECT_EQ(unloaded_contacts, 0);
