@@ -11,6 +11,7 @@ weaver_add_module(experiments
 weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc recorder_test.cc campaign_test.cc recording_test.cc
           ellipsoid_analysis_test.cc slope_table_test.cc view_command_test.cc trajectory_error_test.cc
+          closed_loop_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)
 

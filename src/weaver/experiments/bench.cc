@@ -83,6 +83,8 @@ double PhysicsOnlyRtf(const WeaverConfig& config, const model::RobotModel& model
 // minimum wall time is kept: on a shared machine that removes the preemption by other
 // processes from the tick figures without hiding the tick's own cost.
 constexpr int kTickRepeats = 3;
+// The ticks after each stereo frame counted apart in the tick figures.
+constexpr int kTicksAfterFrame = 2;
 // Walks that time every stage of Update (separately: the stage clocks add to the tick).
 constexpr int kStageRepeats = 2;
 
@@ -179,6 +181,14 @@ void FullStack(const WeaverConfig& config, const model::RobotModel& model,
   (*j)["controller_tick_p99_us"] = Percentile(us, 99.0);
   (*j)["controller_tick_max_us"] = Percentile(us, 100.0);
   (*j)["controller_ticks_timed"] = us.size();
+  // Where the tail sits: the ticks right after a stereo frame (the camera's milliseconds of
+  // rendering and odometry leave the machine's caches cold) against the rest.
+  const TickSplit split = SplitTicksByFrames(us, first.loop.frame_after_tick, kTicksAfterFrame);
+  (*j)["controller_tick_after_frame_p50_us"] = Percentile(split.after_frame, 50.0);
+  (*j)["controller_tick_after_frame_p99_us"] = Percentile(split.after_frame, 99.0);
+  (*j)["controller_tick_between_frames_p50_us"] = Percentile(split.between_frames, 50.0);
+  (*j)["controller_tick_between_frames_p99_us"] = Percentile(split.between_frames, 99.0);
+  (*j)["controller_ticks_after_frame"] = kTicksAfterFrame;
   (*j)["controller_tick_repeats"] = kTickRepeats;
   (*j)["controller_stage_us"] = StageFigures(config, model, terrain, options);
   (*j)["controller_stage_repeats"] = kStageRepeats;

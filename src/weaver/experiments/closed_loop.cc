@@ -22,7 +22,10 @@ double Micros(Clock::time_point a, Clock::time_point b) {
 /// goals; returns the control period [s].
 double StartLoop(stack::RobotInterface& robot, stack::Controller& controller,
                  const LoopOptions& options, stack::StageTimes* stages, LoopResult& result) {
-  if (options.time_ticks) result.tick_us.reserve(options.reserve_ticks);
+  if (options.time_ticks) {
+    result.tick_us.reserve(options.reserve_ticks);
+    result.frame_after_tick.reserve(options.reserve_ticks);
+  }
   if (options.time_stages) {
     result.stage_us.reserve(options.reserve_ticks);
     controller.set_stage_timer(stages);
@@ -87,6 +90,9 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
       controller.ProcessStereoFrame(frame);
       result.stereo_frame_s += 1e-6 * Micros(f0, Clock::now());
       ++result.frames;
+      if (result.frame_after_tick.size() < result.frame_after_tick.capacity()) {
+        result.frame_after_tick.push_back(result.ticks);
+      }
       if (on_frame) on_frame(frame);
     }
     ++result.ticks;
@@ -120,6 +126,21 @@ double Percentile(std::vector<double> samples, double p) {
       std::ceil(std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(samples.size()));
   const auto i = static_cast<std::size_t>(std::max(1.0, rank)) - 1;
   return samples[std::min(i, samples.size() - 1)];
+}
+
+TickSplit SplitTicksByFrames(const std::vector<double>& tick_us,
+                             const std::vector<std::uint64_t>& frame_after_tick, int n) {
+  std::vector<bool> after(tick_us.size(), false);
+  for (const std::uint64_t f : frame_after_tick) {
+    for (std::uint64_t k = f + 1; k <= f + static_cast<std::uint64_t>(std::max(n, 0)); ++k) {
+      if (k < after.size()) after[k] = true;
+    }
+  }
+  TickSplit split;
+  for (std::size_t i = 0; i < tick_us.size(); ++i) {
+    (after[i] ? split.after_frame : split.between_frames).push_back(tick_us[i]);
+  }
+  return split;
 }
 
 ProcessMemory ParseProcessStatus(const std::string& status_text) {

@@ -53,7 +53,9 @@ struct LoopResult {
   std::uint64_t rejected_ticks = 0;         ///< ticks the controller rejected (goals held)
   std::vector<double> tick_us;              ///< wall time of each Update [us] (time_ticks)
   std::vector<stack::StageTimes> stage_us;  ///< each Update's stage times [us] (time_stages)
-  double stereo_frame_s = 0.0;              ///< total wall time in ProcessStereoFrame [s]
+  /// Index (into tick_us) of each tick that a stereo frame followed (time_ticks).
+  std::vector<std::uint64_t> frame_after_tick;
+  double stereo_frame_s = 0.0;  ///< total wall time in ProcessStereoFrame [s]
 };
 
 /// Called after each tick with the measurements of the tick; the controller's data and the
@@ -70,6 +72,16 @@ LoopResult RunClosedLoop(stack::RobotInterface& robot, stack::Controller& contro
 
 /// p-th percentile (0..100, nearest rank) of `samples` (copied); 0 for none.
 double Percentile(std::vector<double> samples, double p);
+
+/// Tick samples split by where they fall against the stereo frames.
+struct TickSplit {
+  std::vector<double> after_frame;     ///< the `n` ticks that follow each frame
+  std::vector<double> between_frames;  ///< every other tick
+};
+/// Splits `tick_us` (one sample per tick, by index) into the `n` ticks after each entry of
+/// `frame_after_tick` (LoopResult::frame_after_tick) and the rest.
+TickSplit SplitTicksByFrames(const std::vector<double>& tick_us,
+                             const std::vector<std::uint64_t>& frame_after_tick, int n);
 
 /// Resident memory of this process (Linux /proc/self/status; zeros where it cannot be read).
 struct ProcessMemory {
