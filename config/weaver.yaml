@@ -250,7 +250,7 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     outlier_px: 6.0                       # [px] error that drops an observation
     min_tracked: 12                       # fewer usable features: vision lost
     min_disparity: 1.0                    # [px] disparity to triangulate
-    leg_max_gap: 0.06                     # [s] leg measurement to keyframe gap
+    leg_max_gap: 0.07                     # [s] leg measurement to keyframe gap: leg_velocity_period / 2 + one bus period (sensors.joints.rate 50 Hz)
     init_position_sigma: 0.001            # [m] initial position std
     init_rotation_sigma: 0.001            # [rad] initial attitude std
     init_velocity_sigma: 0.05             # [m/s] initial velocity std
@@ -264,7 +264,7 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
       accel_noise_density: 0.0007848      # [m/s^2/sqrt(Hz)] accel white noise (3DM-GX3-25: 80 ug/rtHz)
       gyro_random_walk: 1.5114994702e-05  # [rad/s^2/sqrt(Hz)] gyro bias random walk (18 deg/h at 100 s)
       accel_random_walk: 6.7965673689e-05  # [m/s^3/sqrt(Hz)] accel bias random walk (0.04 mg at 100 s)
-  leg_velocity_sigma: 0.02                # [m/s] std of the stance legs' body velocity per axis (measured on flat ground)
+  leg_velocity_sigma: 0.016               # [m/s] std of the stance legs' body velocity per axis (measured: scripts/measure-leg-sigma, RMS over the calibration courses)
   leg_velocity_period: 0.1                # [s] stance velocity averaged over this long (chosen)
   max_blind_time: 60.0                    # [s] blind or without frames this long: odometry lost (chosen)
   blind_after: 1.0                        # [s] no tracking frame this long: blind (chosen)

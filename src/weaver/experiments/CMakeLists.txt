@@ -1,7 +1,7 @@
 include(${PROJECT_SOURCE_DIR}/web/viewer.cmake)  # viewer page (issue 15)
 weaver_add_module(experiments
   SOURCES metrics.cc run_summary.cc fault_summary.cc fault_table.cc aggregate.cc timeseries.cc report.cc slope_report.cc run.cc commands.cc
-          estimated_run_log.cc trajectory_error.cc odometry_report.cc
+          estimated_run_log.cc trajectory_error.cc odometry_report.cc leg_velocity_check.cc
           terrain_command.cc bench.cc closed_loop.cc recorder.cc campaign.cc campaign_backends.cc text_file.cc
           recording.cc run_recorder.cc view_command.cc live_view.cc ellipsoid_analysis.cc slope_table.cc
           ${WEAVER_VIEWER_CC}
@@ -11,7 +11,7 @@ weaver_add_module(experiments
 weaver_add_test(experiments_test
   SOURCES metrics_test.cc aggregate_test.cc report_test.cc recorder_test.cc campaign_test.cc recording_test.cc
           ellipsoid_analysis_test.cc slope_table_test.cc view_command_test.cc trajectory_error_test.cc
-          closed_loop_test.cc
+          closed_loop_test.cc leg_velocity_check_test.cc
   DEPS weaver::experiments nlohmann_json::nlohmann_json
   LABELS unit)
 

@@ -13,6 +13,7 @@
 #include "weaver/common/angles.h"
 #include "weaver/experiments/closed_loop.h"
 #include "weaver/experiments/fault_summary.h"
+#include "weaver/experiments/leg_velocity_check.h"
 #include "weaver/experiments/recorder.h"
 #include "weaver/experiments/recording.h"
 #include "weaver/experiments/text_file.h"
@@ -28,6 +29,7 @@
 #include "weaver/sim/terrain.h"
 #include "weaver/stack/controller.h"
 #include "weaver/stack/fault_injector.h"
+#include "weaver/stack/vio_feed.h"
 #include "weaver/vio/vio_types.h"
 
 namespace weaver::experiments {
@@ -255,6 +257,19 @@ OdometrySummary EvaluateOdometry(const sim::World& world, const stack::Controlle
   return o;
 }
 
+// The legs' velocity factor against the truth, beside the front end's figures (vio only).
+void AddLegVelocityCheck(const LegVelocityFigures& legs, VioFrontEndSummary* f) {
+  if (!f->present) return;
+  f->leg_velocity_checked = legs.checked;
+  f->leg_velocity_bias_forward = legs.bias.x();
+  f->leg_velocity_bias_lateral = legs.bias.y();
+  f->leg_velocity_bias_vertical = legs.bias.z();
+  f->leg_velocity_rms_forward = legs.rms.x();
+  f->leg_velocity_rms_lateral = legs.rms.y();
+  f->leg_velocity_rms_vertical = legs.rms.z();
+  f->leg_velocity_forward_ratio = legs.forward_ratio();
+}
+
 // Summary figures: (23) over the walk, per-segment metrics, odometry errors, faults.
 void Summarise(const sim::SimulatedRobot& robot, const stack::Controller& controller,
                const Recorder& recorder, double x_start, RunSummary* summary) {
@@ -421,6 +436,7 @@ struct RunLog {
   sim::Diagnostics diagnostics;
   sim::PowerAccumulator power_terms;
   std::unique_ptr<LoopHealthLog> health;  ///< soak: memory and tick times per window (--health-log)
+  LegVelocityCheck leg_check;             ///< the legs' velocity factor against the truth (vio)
   double duty_factor;                     ///< of the configured gait
   double dt;                              ///< control period [s]
   double log_period;                      ///< [s] between logged rows
@@ -478,6 +494,10 @@ bool OnTick(const RunParts& run, const stack::Measurements& m, RunLog* log) {
                         run.controller.last_frame());
   if (run.request.on_sample) {
     run.request.on_sample(log->recording.recording(), log->recorder.series(), false);
+  }
+  if (const stack::VioFeed* feed = run.controller.vio_feed(); feed != nullptr) {
+    log->leg_check.Tick(m.t, run.robot.world().X_WB(), feed->last_leg_velocity(),
+                        feed->leg_velocities_queued());
   }
   log->progress.Show(m.t, p.x());
   if (log->health) log->health->Tick(m.t);
@@ -554,6 +574,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   // The summary, then the output files.
   SetOutcome(loop, robot, controller, terrain, &summary);
   Summarise(robot, controller, log.recorder, log.x_start, &summary);
+  AddLegVelocityCheck(log.leg_check.figures(), &summary.odometry.front_end);
   AddPhysics(log.diagnostics, log.power_terms, &summary);
   AddFaultSummary(controller, &injector.injections(), faults.segments, &summary);
   AddStoneSummary(robot.world(), &summary);

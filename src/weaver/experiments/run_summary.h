@@ -145,6 +145,17 @@ struct VioFrontEndSummary {
   double stereo_ambiguous = 0.0;
   double stereo_no_round_trip = 0.0;
   double stereo_refine_failed = 0.0;
+  /// The legs' velocity factor against the truth (experiments/leg_velocity_check.h): how many
+  /// were compared, mean error (legs minus truth) and RMS error per body axis [m/s], and the
+  /// legs' mean forward velocity over the truth's [-].
+  std::uint64_t leg_velocity_checked = 0;
+  double leg_velocity_bias_forward = 0.0;
+  double leg_velocity_bias_lateral = 0.0;
+  double leg_velocity_bias_vertical = 0.0;
+  double leg_velocity_rms_forward = 0.0;
+  double leg_velocity_rms_lateral = 0.0;
+  double leg_velocity_rms_vertical = 0.0;
+  double leg_velocity_forward_ratio = 0.0;
 
   /// The single field list of summary.json odometry.front_end (names are part of the JSON
   /// contract): `v(name, field)` for each figure.
@@ -162,6 +173,14 @@ struct VioFrontEndSummary {
     v("stereo_ambiguous_per_frame", self.stereo_ambiguous);
     v("stereo_no_round_trip_per_frame", self.stereo_no_round_trip);
     v("stereo_refine_failed_per_frame", self.stereo_refine_failed);
+    v("leg_velocity_checked", self.leg_velocity_checked);
+    v("leg_velocity_bias_forward_mps", self.leg_velocity_bias_forward);
+    v("leg_velocity_bias_lateral_mps", self.leg_velocity_bias_lateral);
+    v("leg_velocity_bias_vertical_mps", self.leg_velocity_bias_vertical);
+    v("leg_velocity_rms_forward_mps", self.leg_velocity_rms_forward);
+    v("leg_velocity_rms_lateral_mps", self.leg_velocity_rms_lateral);
+    v("leg_velocity_rms_vertical_mps", self.leg_velocity_rms_vertical);
+    v("leg_velocity_forward_ratio", self.leg_velocity_forward_ratio);
   }
 };
 

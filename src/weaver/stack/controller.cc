@@ -71,6 +71,7 @@ Controller::Controller(const StackConfig& config, const model::RobotModel& model
       extero_(std::make_unique<perception::ExteroceptivePerception>(config.exteroceptive)),
       terrain_map_(config.terrain_map),
       inclination_(std::make_unique<control::InclinationController>(config.inclination, model)),
+      aligned_feet_(config.controller.stale_timeout),
       supervisor_(config.controller, model, UsesCamera(config.adaptation.mode)),
       proprio_fallback_(ProprioceptiveFallback(config.adaptation)) {
   const auto sitting = kinematics::SittingGoals(config.robot, config.controller.sit_height);
@@ -109,6 +110,7 @@ void Controller::SetPath(const std::vector<Vec2>& waypoints_W) { follower_.SetPa
 
 void Controller::SetInitialPose(const estimation::PoseEstimate& initial) {
   leg_odometry_.Reset(initial);
+  aligned_feet_.Reset();
   if (vio_feed_) vio_feed_->Start(initial);
   odometry_started_ = true;
 }
@@ -232,20 +234,25 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
       start.stamp = m.t;
       SetInitialPose(start);
     }
-    estimation::LegInertialMeasurement lm;
-    lm.stamp = m.t;
-    lm.rpy_WB = RollPitchYaw{data_.roll, data_.pitch, data_.imu_yaw};
+    estimation::FootReadings feet;
+    feet.t = m.t;
+    feet.rpy_WB = RollPitchYaw{data_.roll, data_.pitch, data_.imu_yaw};
     // Up in B: the third row of the gravity-aligned frame's rotation from B.
     const Vec3 up_B =
         FromRollPitchYaw(RollPitchYaw{data_.roll, data_.pitch, 0.0}).row(2).transpose();
     const double load_min = config_.controller.stance_load_min;
     for (LegId leg : kAllLegs) {
-      lm.p_BF[Idx(leg)] = data_.legs[leg].p_BF;
       data_.contact[leg] =
           data_.stance[leg] && (load_min <= 0.0 || up_B.dot(data_.legs[leg].F_B) >= load_min);
-      lm.stance[Idx(leg)] = data_.contact[leg];
+      feet.stamp[Idx(leg)] = m.joints.stamp[static_cast<std::size_t>(BusOf(leg))];
+      feet.p_BF[Idx(leg)] = data_.legs[leg].p_BF;
+      feet.on_ground[Idx(leg)] = data_.contact[leg];
     }
-    const estimation::LegOdometryStatus status = leg_odometry_.Update(lm);
+    // The odometry steps at the instant all feet are known at (one bus period behind at most).
+    estimation::LegInertialMeasurement lm;
+    estimation::LegOdometryStatus status = estimation::LegOdometryStatus::kNoSupport;
+    const bool aligned = aligned_feet_.Update(feet, &lm);
+    if (aligned) status = leg_odometry_.Update(lm);
     if (leg_odometry_.estimate().valid) data_.pose = leg_odometry_.estimate();
     if (vio_feed_) EstimateVioPose(m, status == estimation::LegOdometryStatus::kUpdated, dt);
   }

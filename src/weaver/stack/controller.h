@@ -37,6 +37,7 @@
 #include "weaver/adaptation/adaptation.h"
 #include "weaver/common/types.h"
 #include "weaver/control/inclination_controller.h"
+#include "weaver/estimation/bus_aligned_feet.h"
 #include "weaver/estimation/leg_inertial_odometry.h"
 #include "weaver/estimation/leg_state.h"
 #include "weaver/estimation/odometry.h"
@@ -279,6 +280,8 @@ class Controller {
   /// The visual-inertial odometry's counters and frame times (nullptr unless
   /// controller.odometry is vio).
   const vio::VioCounters* vio_counters() const;
+  /// The visual-inertial odometry's feed (nullptr unless controller.odometry is vio).
+  const VioFeed* vio_feed() const { return vio_feed_.get(); }
   /// The configuration.
   const StackConfig& config() const { return config_; }
   /// The robot model (legs, camera).
@@ -323,6 +326,8 @@ class Controller {
   std::array<std::unique_ptr<control::ImpedanceController>, kNumLegs> impedance_;
   std::unique_ptr<control::InclinationController> inclination_;
   estimation::LegInertialOdometry leg_odometry_;
+  /// The feet at one instant for the leg odometry, from the two staggered buses.
+  estimation::BusAlignedFeet aligned_feet_;
   std::unique_ptr<VioFeed> vio_feed_;  ///< controller.odometry: vio
   bool odometry_started_ = false;
   double last_plane_a_ = 0.0;

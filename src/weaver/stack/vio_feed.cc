@@ -79,9 +79,15 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
     imu_count_ = m.imu.count;
     odometry_->QueueImu(vio::ImuMeasurement{m.imu.stamp, m.imu.omega_I, m.imu.f_I});
   }
-  leg_newest_ = (leg_newest_ + 1) % kLegHistory;
-  leg_history_[static_cast<std::size_t>(leg_newest_)] = LegSample{m.t, leg_pose.p_WB, support};
-  leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
+  // One sample per instant of the leg odometry (its stamp: the buses' common instant, up to a
+  // bus period behind the tick), so that the legs' velocity is timed as the feet were read.
+  const LegSample& newest = leg_history_[static_cast<std::size_t>(leg_newest_)];
+  if (leg_pose.stamp > newest.t) {
+    leg_newest_ = (leg_newest_ + 1) % kLegHistory;
+    leg_history_[static_cast<std::size_t>(leg_newest_)] =
+        LegSample{leg_pose.stamp, leg_pose.p_WB, support};
+    leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
+  }
   return anchor_.Apply(leg_pose, dt);
 }
 
@@ -101,9 +107,12 @@ void VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
     if (span + 1e-9 < config_.leg_velocity_period) continue;
     vio::LegVelocity v;
     v.stamp = newest.t - 0.5 * span;
+    v.span = span;
     v.v_WB_B = QuaternionOf(leg_pose).conjugate() * ((newest.p_WB - start.p_WB) / span);
     v.sigma = config_.leg_velocity_sigma;
     odometry_->QueueLegVelocity(v);
+    last_leg_velocity_ = v;
+    ++leg_velocities_queued_;
     return;
   }
 }

@@ -26,6 +26,7 @@
 #include "weaver/model/robot_model.h"
 #include "weaver/stack/measurements.h"
 #include "weaver/vio/vio_config.h"
+#include "weaver/vio/vio_types.h"
 
 namespace weaver::vio {
 class VisualInertialOdometry;
@@ -45,9 +46,10 @@ class VioFeed {
 
   /// Starts the odometry at `start` (pose of B; roll and pitch from the IMU), at rest.
   void Start(const estimation::PoseEstimate& start);
-  /// One tick: queues the IMU and the legs' velocity; returns the navigation pose for the
-  /// leg-inertial pose `leg_pose` of this tick. `support`: the leg odometry had a stance foot
-  /// at both ticks (its displacement is a measurement).
+  /// One tick: queues the IMU and keeps the leg-inertial pose `leg_pose` (a new sample only
+  /// when its stamp, the instant the feet were read at, advanced); returns the navigation pose.
+  /// `support`: the leg odometry's last step had a stance foot at both of its instants (its
+  /// displacement is a measurement).
   estimation::PoseEstimate Tick(const Measurements& m, const estimation::PoseEstimate& leg_pose,
                                 bool support, double dt);
   /// One stereo frame (camera rate), taken at the tick whose leg-inertial pose is `leg_pose`.
@@ -60,6 +62,11 @@ class VioFeed {
   const vio::VioCounters& counters() const;
   /// Whether Start was called.
   bool started() const { return started_; }
+  /// The legs' velocity queued last (valid once leg_velocities_queued() > 0), for evaluation
+  /// against the truth (experiments/leg_velocity_check.h).
+  const vio::LegVelocity& last_leg_velocity() const { return last_leg_velocity_; }
+  /// How many leg velocities were queued.
+  std::uint64_t leg_velocities_queued() const { return leg_velocities_queued_; }
 
  private:
   struct Buffers;
@@ -86,6 +93,8 @@ class VioFeed {
   std::array<LegSample, kLegHistory> leg_history_{};
   int leg_newest_ = -1;  ///< index of the newest sample
   int leg_samples_ = 0;  ///< samples held
+  vio::LegVelocity last_leg_velocity_;
+  std::uint64_t leg_velocities_queued_ = 0;
 };
 
 }  // namespace weaver::stack

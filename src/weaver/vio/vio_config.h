@@ -23,10 +23,12 @@ struct EstimatorConfig {
   double outlier_px = 6.0;     ///< reprojection error that drops an observation [px]
   int min_tracked = 12;        ///< fewer usable features: vision lost (IMU and legs only)
   double min_disparity = 1.0;  ///< smallest disparity that initialises a landmark [px]
-  /// Furthest leg measurement from a keyframe stamp [s]. 0.06: the controller averages the legs
-  /// over the vio.leg_velocity_period (0.1 s) that ends at each frame's tick and stamps the
-  /// middle, 0.05 s before the frame; at 0.03 no leg factor ever reached a keyframe.
-  double leg_max_gap = 0.06;
+  /// Furthest leg measurement from a keyframe stamp [s]. 0.07: the controller averages the legs
+  /// over the vio.leg_velocity_period (0.1 s) that ends at the instant the buses last read all
+  /// feet, up to one bus period (0.02 s at 50 Hz) before the frame, and stamps the middle: 0.05
+  /// to 0.07 s before the frame. (0.06 before the feet were aligned to the buses' instants,
+  /// when the period ended at the frame's tick; at 0.03 no leg factor ever reached a keyframe.)
+  double leg_max_gap = 0.07;
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
@@ -75,14 +77,14 @@ struct EstimatorConfig {
 struct VioConfig {
   FeatureTrackerConfig tracker;  ///< front end
   EstimatorConfig estimator;     ///< sliding window
-  /// Std of the stance legs' body velocity per axis [m/s]. Measured: the RMS error of the
-  /// velocity this feed queues against the simulator's body velocity, walking the flat
-  /// calibration course (scenarios/calibration/flat.yaml, non-adaptive, seed 1): 0.027 m/s
-  /// forward (0.016 of it a bias: the legs see 9 % less speed than the body makes) and 0.007
-  /// m/s sideways, 0.020 over the two axes (docs/vio.md, "Legs' weight"). Until 2026-12-24 it
-  /// was an estimate, 0.05, under which the blind window's sideways velocity ran 17-31 mm/s
-  /// off the legs' on grass.
-  double leg_velocity_sigma = 0.02;
+  /// Std of the stance legs' body velocity per axis [m/s]. Measured (scripts/measure-leg-sigma):
+  /// the RMS error of the velocity the feed queues against the simulator's body velocity,
+  /// over both horizontal axes, pooled over one run of each calibration course
+  /// (scenarios/calibration/*.yaml, seed 1): 0.0156 (flat 0.004, blocks 0.033; docs/vio.md,
+  /// "The legs' weight"). Before the feet were aligned to the buses' instants
+  /// (estimation/bus_aligned_feet.h) it was 0.020, measured on the flat course alone, most of
+  /// it the stagger's bias; before that an estimate, 0.05.
+  double leg_velocity_sigma = 0.016;
   /// The stance legs' velocity is averaged over this long before it enters the window [s].
   double leg_velocity_period = 0.1;
   /// Blind (or without frames) longer than this, the odometry counts as lost [s]. Chosen so the

@@ -37,6 +37,7 @@ struct ImuMeasurement {
 /// v_WB_B = -(d/dt p_BF + omega_B x p_BF)), averaged over the stance feet of one interval.
 struct LegVelocity {
   double stamp = 0.0;          ///< middle of the interval it was averaged over [s]
+  double span = 0.0;           ///< length of that interval [s]
   Vec3 v_WB_B = Vec3::Zero();  ///< velocity of B in W, expressed in B [m/s]
   double sigma = 0.05;         ///< std per axis [m/s] (grows with slip and few feet)
   int num_stance = 0;          ///< stance feet that contributed
