@@ -65,6 +65,7 @@ TEST(RunTest, NavigatesOnTheVisualInertialOdometryWithLittleDrift) {
   // loaded stance foot (about one in six here, 0.83 measured; before the velocity was taken
   // over the period ending at the frame, one in fifteen had it).
   EXPECT_GT(f.leg_factor_share, 0.7);
+  EXPECT_GT(f.leg_velocity_checked, 50u);  // compared against the truth (the next test)
   EXPECT_GT(f.features, 100.0);
   EXPECT_GT(f.tracked, 0.5 * f.features);
   EXPECT_GT(f.stereo_matched, 0.5);
@@ -85,6 +86,29 @@ TEST(RunTest, WalksOneMetreStraightOnFlatGround) {
   EXPECT_EQ(s.faults.at(2).first, "ik_out_of_reach");
   EXPECT_EQ(s.faults.at(2).second, 0);
   EXPECT_TRUE(std::isfinite(s.cot_mean));
+}
+
+// The legs' velocity factor against the truth on flat ground (leg_velocity_check.h): on feet
+// aligned to the buses' common instant (estimation/bus_aligned_feet.h) the legs see the body's
+// forward speed within 3 % and within 1 cm/s RMS per axis (measured 0.997 and 0.004 on the flat
+// calibration course); differencing the two staggered buses' feet tick by tick made it 5.5 %
+// short with 1.7 cm/s RMS.
+TEST(RunTest, TheLegsSeeTheBodysSpeedOnFlatGround) {
+  RunRequest r;
+  r.scenario = Data("flat_1m.yaml");
+  r.mode = "non-adaptive";
+  r.max_time_s = 30.0;
+  WeaverConfig config;
+  config.runner.perception_in_all_modes = false;
+  const RunSummary s = RunScenario(config, r);
+  EXPECT_TRUE(s.finished()) << s.message;
+  EXPECT_EQ(s.odometry.source, "vio");
+  const VioFrontEndSummary& f = s.odometry.front_end;
+  ASSERT_TRUE(f.present);
+  EXPECT_GT(f.leg_velocity_checked, 20u);
+  EXPECT_NEAR(f.leg_velocity_forward_ratio, 1.0, 0.03);
+  EXPECT_LT(f.leg_velocity_rms_forward, 0.01);
+  EXPECT_LT(f.leg_velocity_rms_lateral, 0.01);
 }
 
 // The benchmark's stage timer: one entry per tick, every stage timed once the robot walks, and
