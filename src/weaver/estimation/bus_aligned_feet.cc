@@ -18,41 +18,49 @@ double Lerp(double a, double b, double s) { return a + s * (b - a); }
 void BusAlignedFeet::Reset() {
   newest_ = {};
   before_ = {};
-  attitude_newest_ = -1;
-  attitude_count_ = 0;
+  tick_newest_ = -1;
+  tick_count_ = 0;
   last_tau_ = -std::numeric_limits<double>::infinity();
 }
 
-RollPitchYaw BusAlignedFeet::AttitudeAt(double tau) const {
-  const auto at = [this](int k) -> const Attitude& {
-    return attitude_[static_cast<std::size_t>((attitude_newest_ - k + kAttitudeHistory) %
-                                              kAttitudeHistory)];
+void BusAlignedFeet::TickAt(double tau, RollPitchYaw* rpy,
+                            std::array<bool, kOdometryFeet>* stance) const {
+  const auto at = [this](int k) -> const Tick& {
+    return ticks_[static_cast<std::size_t>((tick_newest_ - k + kTickHistory) % kTickHistory)];
   };
-  for (int k = 0; k + 1 < attitude_count_; ++k) {
-    const Attitude& later = at(k);
-    const Attitude& earlier = at(k + 1);
+  for (int k = 0; k + 1 < tick_count_; ++k) {
+    const Tick& later = at(k);
+    const Tick& earlier = at(k + 1);
     if (earlier.t > tau) continue;
-    if (later.t - earlier.t <= kSameInstant) return later.rpy;
+    if (later.t <= tau + kSameInstant) {
+      *rpy = later.rpy;
+      *stance = later.stance;
+      return;
+    }
     const double s = std::clamp((tau - earlier.t) / (later.t - earlier.t), 0.0, 1.0);
-    return RollPitchYaw{Lerp(earlier.rpy.roll, later.rpy.roll, s),
+    *rpy = RollPitchYaw{Lerp(earlier.rpy.roll, later.rpy.roll, s),
                         Lerp(earlier.rpy.pitch, later.rpy.pitch, s),
                         WrapToPi(earlier.rpy.yaw + s * WrapToPi(later.rpy.yaw - earlier.rpy.yaw))};
+    *stance = earlier.stance;
+    return;
   }
-  // Older than the history (or a single tick): the oldest attitude held.
-  return at(std::max(attitude_count_ - 1, 0)).rpy;
+  // Older than the history (or a single tick): the oldest tick held.
+  const Tick& oldest = at(std::max(tick_count_ - 1, 0));
+  *rpy = oldest.rpy;
+  *stance = oldest.stance;
 }
 
 bool BusAlignedFeet::Update(const FootReadings& r, LegInertialMeasurement* out) {
-  attitude_newest_ = (attitude_newest_ + 1) % kAttitudeHistory;
-  attitude_[static_cast<std::size_t>(attitude_newest_)] = Attitude{r.t, r.rpy_WB};
-  attitude_count_ = std::min(attitude_count_ + 1, kAttitudeHistory);
+  tick_newest_ = (tick_newest_ + 1) % kTickHistory;
+  ticks_[static_cast<std::size_t>(tick_newest_)] = Tick{r.t, r.rpy_WB, r.stance};
+  tick_count_ = std::min(tick_count_ + 1, kTickHistory);
 
   // A new reading of a foot pushes its newest one back.
   for (std::size_t i = 0; i < newest_.size(); ++i) {
     const double stamp = std::isfinite(r.stamp[i]) ? r.stamp[i] : r.t;
     if (newest_[i].valid && stamp <= newest_[i].stamp + kSameInstant) continue;
     before_[i] = newest_[i];
-    newest_[i] = Reading{stamp, r.p_BF[i], r.on_ground[i], true};
+    newest_[i] = Reading{stamp, r.p_BF[i], r.loaded[i], true};
   }
   // tau: the oldest newest reading among the feet still being read.
   double tau = std::numeric_limits<double>::infinity();
@@ -63,19 +71,20 @@ bool BusAlignedFeet::Update(const FootReadings& r, LegInertialMeasurement* out) 
   last_tau_ = tau;
 
   out->stamp = tau;
-  out->rpy_WB = AttitudeAt(tau);
+  std::array<bool, kOdometryFeet> stance{};
+  TickAt(tau, &out->rpy_WB, &stance);
   for (std::size_t i = 0; i < newest_.size(); ++i) {
     const Reading& n = newest_[i];
     const Reading& b = before_[i];
     out->stance[i] = false;
-    if (!n.valid || r.t - n.stamp > max_age_) continue;
+    if (!stance[i] || !n.valid || r.t - n.stamp > max_age_) continue;
     if (n.stamp <= tau + kSameInstant) {
       out->p_BF[i] = n.p_BF;
-      out->stance[i] = n.on_ground;
+      out->stance[i] = n.loaded;
     } else if (b.valid && b.stamp <= tau + kSameInstant) {
       const double s = (tau - b.stamp) / (n.stamp - b.stamp);
       out->p_BF[i] = b.p_BF + s * (n.p_BF - b.p_BF);
-      out->stance[i] = b.on_ground && n.on_ground;
+      out->stance[i] = b.loaded && n.loaded;
     }
   }
   return true;

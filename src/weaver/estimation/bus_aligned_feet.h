@@ -12,8 +12,10 @@
 /// BusAlignedFeet keeps each foot's last two readings and hands the odometry every foot at
 /// the instant tau of the oldest newest reading: the feet read at tau as read, the others
 /// interpolated between their two readings that bracket tau, with the body attitude of tau
-/// (interpolated between ticks) and a foot on the ground at tau only when both of its readings
-/// said so. The odometry therefore runs up to one bus period behind the tick.
+/// (interpolated between ticks). A foot is on the ground at tau when the gait had it in stance
+/// at tau (the schedule of the tick at or before tau) and the readings found it loaded (both
+/// readings, for an interpolated foot). The odometry therefore runs up to one bus period behind
+/// the tick.
 /// Feet whose reading is older than `max_age` are left out (a silent bus does not hold the
 /// others back); readings without a stamp (non-finite) are taken as read at the tick.
 /// No heap, no throw.
@@ -28,11 +30,12 @@ namespace weaver::estimation {
 
 /// One tick of foot readings.
 struct FootReadings {
-  double t = 0.0;                               ///< tick time [s]
-  RollPitchYaw rpy_WB;                          ///< body attitude at the tick (IMU) [rad]
-  std::array<double, kOdometryFeet> stamp{};    ///< when each foot's joints were read [s]
-  std::array<Vec3, kOdometryFeet> p_BF{};       ///< foot tips in B from those readings [m]
-  std::array<bool, kOdometryFeet> on_ground{};  ///< in stance and loaded, by those readings
+  double t = 0.0;                             ///< tick time [s]
+  RollPitchYaw rpy_WB;                        ///< body attitude at the tick (IMU) [rad]
+  std::array<double, kOdometryFeet> stamp{};  ///< when each foot's joints were read [s]
+  std::array<Vec3, kOdometryFeet> p_BF{};     ///< foot tips in B from those readings [m]
+  std::array<bool, kOdometryFeet> loaded{};   ///< loaded, by those readings
+  std::array<bool, kOdometryFeet> stance{};   ///< in stance by the gait at the tick
 };
 
 /// See the file comment.
@@ -51,23 +54,25 @@ class BusAlignedFeet {
   struct Reading {
     double stamp = 0.0;
     Vec3 p_BF = Vec3::Zero();
-    bool on_ground = false;
+    bool loaded = false;
     bool valid = false;
   };
-  struct Attitude {
+  struct Tick {
     double t = 0.0;
     RollPitchYaw rpy;
+    std::array<bool, kOdometryFeet> stance{};
   };
-  static constexpr int kAttitudeHistory = 16;  ///< ticks of attitude kept
-  /// The attitude at time `tau`, interpolated between the ticks that bracket it.
-  RollPitchYaw AttitudeAt(double tau) const;
+  static constexpr int kTickHistory = 16;  ///< ticks of attitude and stance kept
+  /// The attitude at time `tau`, interpolated between the ticks that bracket it, and the
+  /// stance flags of the tick at or before it.
+  void TickAt(double tau, RollPitchYaw* rpy, std::array<bool, kOdometryFeet>* stance) const;
 
   double max_age_;
   std::array<Reading, kOdometryFeet> newest_{};
   std::array<Reading, kOdometryFeet> before_{};
-  std::array<Attitude, kAttitudeHistory> attitude_{};
-  int attitude_newest_ = -1;
-  int attitude_count_ = 0;
+  std::array<Tick, kTickHistory> ticks_{};
+  int tick_newest_ = -1;
+  int tick_count_ = 0;
   double last_tau_ = -std::numeric_limits<double>::infinity();
 };
 

@@ -28,7 +28,8 @@ FootReadings ReadingsAt(double t) {
     const auto k = static_cast<std::size_t>(i);
     r.stamp[k] = LastReading(i, t);
     r.p_BF[k] = FootAt(i, r.stamp[k]);
-    r.on_ground[k] = true;
+    r.loaded[k] = true;
+    r.stance[k] = true;
   }
   return r;
 }
@@ -56,25 +57,38 @@ TEST(BusAlignedFeetTest, EveryFootIsGivenAtTheOlderBussInstant) {
   EXPECT_EQ(handed, 38);
 }
 
-TEST(BusAlignedFeetTest, AFootIsOnTheGroundBetweenItsReadingsOnlyWhenBothSaySo) {
+TEST(BusAlignedFeetTest, AFootIsOnTheGroundWhenInStanceAtTauAndLoadedByItsReadings) {
   BusAlignedFeet aligner(0.1);
   LegInertialMeasurement m;
+  // Feet 0-2 are read at even hundredths, feet 3-5 at odd ones; foot 3 touches down between
+  // its readings at 0.05 (unloaded) and 0.07 (loaded).
   FootReadings r = ReadingsAt(0.05);
-  aligner.Update(r, &m);  // foot 3 (second bus) read at 0.05 in the air
-  r = ReadingsAt(0.06);
-  r.on_ground[3] = false;
+  r.loaded[3] = false;
   aligner.Update(r, &m);
-  r = ReadingsAt(0.07);  // foot 3 read at 0.07 on the ground; tau 0.06 is between
+  r = ReadingsAt(0.06);
+  r.loaded[3] = false;  // still its reading of 0.05
   ASSERT_TRUE(aligner.Update(r, &m));
+  EXPECT_NEAR(m.stamp, 0.05, 1e-9);
+  EXPECT_FALSE(m.stance[3]);
+  ASSERT_TRUE(aligner.Update(ReadingsAt(0.07), &m));
   EXPECT_NEAR(m.stamp, 0.06, 1e-9);
-  EXPECT_TRUE(m.stance[0]);
-  EXPECT_TRUE(m.stance[3]);  // both its readings (0.05, 0.07) on the ground
+  EXPECT_TRUE(m.stance[0]);   // read at 0.06, loaded
+  EXPECT_FALSE(m.stance[3]);  // between an unloaded and a loaded reading
+  ASSERT_TRUE(aligner.Update(ReadingsAt(0.08), &m));
+  EXPECT_NEAR(m.stamp, 0.07, 1e-9);
+  EXPECT_TRUE(m.stance[3]);
+  // The gait's stance flag of tau decides, not the tick's: foot 4 leaves stance at 0.09.
   r = ReadingsAt(0.09);
-  r.on_ground[3] = false;  // read at 0.09 in the air: at tau 0.08 it is not on the ground
+  r.stance[4] = false;
   ASSERT_TRUE(aligner.Update(r, &m));
   EXPECT_NEAR(m.stamp, 0.08, 1e-9);
-  EXPECT_FALSE(m.stance[3]);
   EXPECT_TRUE(m.stance[4]);
+  r = ReadingsAt(0.10);
+  r.stance[4] = false;
+  ASSERT_TRUE(aligner.Update(r, &m));
+  EXPECT_NEAR(m.stamp, 0.09, 1e-9);
+  EXPECT_FALSE(m.stance[4]);
+  EXPECT_TRUE(m.stance[5]);
 }
 
 TEST(BusAlignedFeetTest, ASilentBusDoesNotHoldTheOtherFeetBack) {
@@ -150,14 +164,15 @@ TEST(BusAlignedFeetTest, TheLegOdometryOnAlignedFeetKeepsTheWholeMotion) {
       }
       r.stamp[f] = held_stamp[f];
       r.p_BF[f] = held[f];
-      r.on_ground[f] = held_ground[f] && stance_of(i, t);
+      r.loaded[f] = held_ground[f];
+      r.stance[f] = stance_of(i, t);
     }
     LegInertialMeasurement m;
     if (aligner.Update(r, &m)) aligned.Update(m);
     LegInertialMeasurement now;
     now.stamp = t;
     now.p_BF = r.p_BF;
-    now.stance = r.on_ground;
+    for (std::size_t f = 0; f < now.stance.size(); ++f) now.stance[f] = r.loaded[f] && r.stance[f];
     raw.Update(now);
   }
   const double walked = v * kDt * (ticks - 1);  // the aligned odometry ends a tick behind

@@ -242,11 +242,12 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
         FromRollPitchYaw(RollPitchYaw{data_.roll, data_.pitch, 0.0}).row(2).transpose();
     const double load_min = config_.controller.stance_load_min;
     for (LegId leg : kAllLegs) {
-      data_.contact[leg] =
-          data_.stance[leg] && (load_min <= 0.0 || up_B.dot(data_.legs[leg].F_B) >= load_min);
+      const bool loaded = load_min <= 0.0 || up_B.dot(data_.legs[leg].F_B) >= load_min;
+      data_.contact[leg] = data_.stance[leg] && loaded;
       feet.stamp[Idx(leg)] = m.joints.stamp[static_cast<std::size_t>(BusOf(leg))];
       feet.p_BF[Idx(leg)] = data_.legs[leg].p_BF;
-      feet.on_ground[Idx(leg)] = data_.contact[leg];
+      feet.loaded[Idx(leg)] = loaded;
+      feet.stance[Idx(leg)] = data_.stance[leg];
     }
     // The odometry steps at the instant all feet are known at (one bus period behind at most).
     estimation::LegInertialMeasurement lm;

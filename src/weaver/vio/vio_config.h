@@ -80,11 +80,11 @@ struct VioConfig {
   /// Std of the stance legs' body velocity per axis [m/s]. Measured (scripts/measure-leg-sigma):
   /// the RMS error of the velocity the feed queues against the simulator's body velocity,
   /// over both horizontal axes, pooled over one run of each calibration course
-  /// (scenarios/calibration/*.yaml, seed 1): 0.0156 (flat 0.004, blocks 0.033; docs/vio.md,
+  /// (scenarios/calibration/*.yaml, seed 1): 0.018 (flat 0.0045, blocks 0.040; docs/vio.md,
   /// "The legs' weight"). Before the feet were aligned to the buses' instants
   /// (estimation/bus_aligned_feet.h) it was 0.020, measured on the flat course alone, most of
   /// it the stagger's bias; before that an estimate, 0.05.
-  double leg_velocity_sigma = 0.016;
+  double leg_velocity_sigma = 0.018;
   /// The stance legs' velocity is averaged over this long before it enters the window [s].
   double leg_velocity_period = 0.1;
   /// Blind (or without frames) longer than this, the odometry counts as lost [s]. Chosen so the
