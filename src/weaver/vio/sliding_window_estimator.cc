@@ -24,7 +24,9 @@ SlidingWindowEstimator::SlidingWindowEstimator(const StereoRig& rig, const Estim
       config_(config),
       p_BI_(config.p_BI[0], config.p_BI[1], config.p_BI[2]),
       geometry_(MakeStereoGeometry(rig, p_BI_)),
-      huber_(config.huber_px / config.pixel_sigma) {}
+      huber_(config.huber_px / config.pixel_sigma),
+      leg_huber_(config.leg_huber > 0.0 ? std::make_unique<ceres::HuberLoss>(config.leg_huber)
+                                        : nullptr) {}
 
 void SlidingWindowEstimator::Initialize(const NavState& state_B) {
   keyframes_.clear();
@@ -276,7 +278,9 @@ void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
     problem->AddParameterBlock(SpeedBiasCopy(k), kSpeedBiasSize);
     ordering->AddElementToGroup(PoseCopy(k), 1);
     ordering->AddElementToGroup(SpeedBiasCopy(k), 1);
-    if (kf.leg) problem->AddResidualBlock(kf.leg.get(), nullptr, PoseCopy(k), SpeedBiasCopy(k));
+    if (kf.leg) {
+      problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(), PoseCopy(k), SpeedBiasCopy(k));
+    }
   }
   if (prior_.factor) {
     std::vector<double*> blocks;
@@ -396,7 +400,9 @@ void SlidingWindowEstimator::MarginalizeOldest() {
            nullptr,
            {old.pose.data(), old.speed_bias.data(), next.pose.data(), next.speed_bias.data()}});
     }
-    if (old.leg) m.AddFactor({old.leg.get(), nullptr, {old.pose.data(), old.speed_bias.data()}});
+    if (old.leg) {
+      m.AddFactor({old.leg.get(), leg_huber_.get(), {old.pose.data(), old.speed_bias.data()}});
+    }
     // Landmarks first seen in the oldest keyframe go with it, with all their observations.
     for (auto& [id, lm] : landmarks_) {
       if (lm.observations.front().keyframe != old.seq || !LandmarkActive(lm)) continue;

@@ -154,6 +154,7 @@ class SlidingWindowEstimator {
   StereoGeometry geometry_;
   PoseManifold pose_manifold_;
   ceres::HuberLoss huber_;
+  std::unique_ptr<ceres::HuberLoss> leg_huber_;  ///< nullptr: squared loss on the leg factor
   bool initialized_ = false;
   bool drop_without_prior_ = false;
   NavState init_state_B_;

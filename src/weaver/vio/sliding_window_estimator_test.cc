@@ -38,8 +38,11 @@ double YawError(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 
 /// Feeds IMU and leg samples up to each frame's stamp, then the frame. The estimator starts at
 /// the true pose and velocity with zero biases (the true ones are unknown to it).
+/// `legs` replaces the sequence's leg velocities when given.
 ReplayResult Replay(const SyntheticSequence& seq, const EstimatorConfig& config,
-                    bool drop_without_prior = false) {
+                    bool drop_without_prior = false,
+                    const std::vector<LegVelocity>* legs = nullptr) {
+  const std::vector<LegVelocity>& leg_samples = legs != nullptr ? *legs : seq.legs();
   SlidingWindowEstimator est(seq.rig(), config);
   est.set_drop_without_prior(drop_without_prior);
   NavState start = seq.TrueState(0.0);
@@ -53,8 +56,8 @@ ReplayResult Replay(const SyntheticSequence& seq, const EstimatorConfig& config,
     while (i_imu < seq.imu().size() && seq.imu()[i_imu].stamp <= frame.stamp) {
       est.AddImu(seq.imu()[i_imu++]);
     }
-    while (i_leg < seq.legs().size() && seq.legs()[i_leg].stamp <= frame.stamp) {
-      est.AddLegVelocity(seq.legs()[i_leg++]);
+    while (i_leg < leg_samples.size() && leg_samples[i_leg].stamp <= frame.stamp) {
+      est.AddLegVelocity(leg_samples[i_leg++]);
     }
     out.status.push_back(est.AddFrame(frame));
     out.max_keyframes = std::max(out.max_keyframes, est.counters().window_size);
@@ -195,6 +198,39 @@ TEST(SlidingWindowEstimator, SurvivesFiveSecondsBlind) {
     EXPECT_EQ(r.status[k], EstimatorStatus::kOk) << "t = " << r.stamp[k];
   }
   EXPECT_LT(r.position_error.back(), worst_blind + 0.05);
+}
+
+// Blind for 5 s while every third leg velocity is 0.15 m/s off along the walk (a slipping
+// foot that the stance and load checks did not catch): the Huber loss on the leg factor keeps
+// the estimate closer to the truth than the squared loss does.
+TEST(SlidingWindowEstimator, TheHuberLossOnTheLegsLimitsASlipWhileBlind) {
+  SyntheticConfig sc;
+  sc.duration = 20.0;
+  sc.blind_start = 10.0;
+  sc.blind_end = 15.0;
+  sc.leg_sigma = 0.018;  // vio.leg_velocity_sigma
+  const SyntheticSequence seq(sc);
+  std::vector<LegVelocity> slipping = seq.legs();
+  int n = 0;
+  for (LegVelocity& v : slipping) {
+    if (v.stamp >= sc.blind_start && v.stamp < sc.blind_end && n++ % 3 == 0) {
+      v.v_WB_B.x() += 0.15;
+    }
+  }
+  EstimatorConfig robust = ConfigFor(seq);
+  ASSERT_GT(robust.leg_huber, 0.0);
+  EstimatorConfig squared = robust;
+  squared.leg_huber = 0.0;
+  const ReplayResult with = Replay(seq, robust, false, &slipping);
+  const ReplayResult without = Replay(seq, squared, false, &slipping);
+  std::size_t first_after = 0;
+  while (with.stamp[first_after] < sc.blind_end) ++first_after;
+  const double err_with = with.position_error[first_after - 1];
+  const double err_without = without.position_error[first_after - 1];
+  std::printf("slip while blind: error at the end of it %.3f m with Huber, %.3f m without\n",
+              err_with, err_without);
+  EXPECT_GT(n, 20);
+  EXPECT_LT(err_with, 0.7 * err_without);
 }
 
 TEST(SlidingWindowEstimator, BadInputGivesAStatusNotAThrow) {

@@ -29,6 +29,11 @@ struct EstimatorConfig {
   /// to 0.07 s before the frame. (0.06 before the feet were aligned to the buses' instants,
   /// when the period ended at the frame's tick; at 0.03 no leg factor ever reached a keyframe.)
   double leg_max_gap = 0.07;
+  /// Huber threshold on the leg velocity factor, in multiples of its std [-]; 0: squared loss.
+  /// 1.345: Huber's constant, 95 % efficiency at the normal distribution (Huber 1964; Holland &
+  /// Welsch 1977), not fitted. The legs' error has heavy tails: a foot slipping in grass or on
+  /// a block edge, which the stance and load checks do not see (docs/vio.md "Slip").
+  double leg_huber = 1.345;
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
@@ -54,7 +59,12 @@ struct EstimatorConfig {
     v.Field("outlier_px", outlier_px, {"px", {0.5, 100.0}, "error that drops an observation"});
     v.Field("min_tracked", min_tracked, {"-", {3, 1000}, "fewer usable features: vision lost"});
     v.Field("min_disparity", min_disparity, {"px", {0.1, 100.0}, "disparity to triangulate"});
-    v.Field("leg_max_gap", leg_max_gap, {"s", {0.0, 1.0}, "leg measurement to keyframe gap"});
+    v.Field("leg_max_gap", leg_max_gap, {"s",
+             {0.0, 1.0},
+             "leg measurement to keyframe gap: leg_velocity_period / 2 + one bus period "
+             "(sensors.joints.rate 50 Hz)"});
+    v.Field("leg_huber", leg_huber,
+            {"-", {0.0, 100.0}, "Huber threshold on the leg factor in stds (0: squared; Huber 1964)"});
     v.Field("init_position_sigma", init_position_sigma,
             {"m", {1e-9, 10.0}, "initial position std"});
     v.Field("init_rotation_sigma", init_rotation_sigma,
@@ -113,7 +123,8 @@ struct VioConfig {
     v.Field("leg_velocity_sigma", leg_velocity_sigma,
             {"m/s",
              {0.001, 10.0},
-             "std of the stance legs' body velocity per axis (measured on flat ground)"});
+             "std of the stance legs' body velocity per axis (measured: "
+             "scripts/measure-leg-sigma, RMS over the calibration courses)"});
     v.Field("leg_velocity_period", leg_velocity_period,
             {"s", {0.01, 1.0}, "stance velocity averaged over this long (chosen)"});
     v.Field("max_blind_time", max_blind_time,
