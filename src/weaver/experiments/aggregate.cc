@@ -191,6 +191,7 @@ json Spread(const std::vector<double>& values) {
 /// run that wrote a summary with an evaluated odometry, finished or not.
 json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) {
   std::vector<double> drift, aligned, ate, ate_yaw, rpe, rpe_max, yaw, yaw_per_m, distance;
+  std::vector<double> leg_ratio, leg_rms_forward, leg_rms_lateral;  // leg_velocity_check.h
   std::string source;
   int above = 0;
   for (const auto& r : runs) {
@@ -209,6 +210,11 @@ json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) 
     yaw_per_m.push_back(e.yaw_drift_deg_per_m);
     distance.push_back(e.distance_m);
     if (e.drift_pct > kPaperDriftPct) ++above;
+    if (o.front_end.leg_velocity_checked > 0) {
+      leg_ratio.push_back(o.front_end.leg_velocity_forward_ratio);
+      leg_rms_forward.push_back(o.front_end.leg_velocity_rms_forward);
+      leg_rms_lateral.push_back(o.front_end.leg_velocity_rms_lateral);
+    }
   }
   return {{"source", source},
           {"evaluated", !drift.empty()},
@@ -223,6 +229,9 @@ json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) 
           {"yaw_drift_deg_per_m", Spread(yaw_per_m)},
           {"distance_m", Spread(distance)},
           {"runs_above_paper_drift", above},
+          {"leg_velocity_forward_ratio", Spread(leg_ratio)},
+          {"leg_velocity_rms_forward_mps", Spread(leg_rms_forward)},
+          {"leg_velocity_rms_lateral_mps", Spread(leg_rms_lateral)},
           {"paper_drift_pct", {{"mean", kPaperDriftPct}, {"std", kPaperDriftStdPct}}}};
 }
 

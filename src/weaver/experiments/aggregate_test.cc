@@ -195,6 +195,9 @@ RunSummary WithOdometry(RunSummary s, double drift_pct, double ate_m, double yaw
   s.odometry.errors.yaw_drift_deg = yaw_drift_deg;
   s.odometry.errors.rpe_1m.mean = 0.01 * drift_pct;
   s.odometry.errors.rpe_1m.max = 0.02 * drift_pct;
+  s.odometry.front_end.leg_velocity_checked = 100;
+  s.odometry.front_end.leg_velocity_forward_ratio = 1.0 + 0.01 * drift_pct;
+  s.odometry.front_end.leg_velocity_rms_forward = 0.001 * drift_pct;
   return s;
 }
 
@@ -222,12 +225,15 @@ TEST(AggregateTest, OdometryFiguresAreSpreadOverEveryEvaluatedRun) {
   EXPECT_DOUBLE_EQ(o["yaw_drift_abs_deg"]["mean"].get<double>(), 7.0);  // |5| and |-9|
   EXPECT_DOUBLE_EQ(o["rpe_per_m_max"]["max"].get<double>(), 0.14);
   EXPECT_EQ(o["runs_above_paper_drift"].get<int>(), 1);  // 7 % > 4 %
+  EXPECT_NEAR(o["leg_velocity_forward_ratio"]["mean"].get<double>(), 1.05, 1e-12);
+  EXPECT_NEAR(o["leg_velocity_rms_forward_mps"]["max"].get<double>(), 0.007, 1e-12);
   EXPECT_DOUBLE_EQ(o["paper_drift_pct"]["mean"].get<double>(), 4.0);
   const auto& gt = j["sets"]["combined"]["odometry"];
   EXPECT_EQ(gt["source"], "ground-truth");
   EXPECT_FALSE(gt["evaluated"].get<bool>());
   EXPECT_EQ(gt["runs"].get<int>(), 0);
   EXPECT_TRUE(gt["drift_pct"]["mean"].is_null());
+  EXPECT_TRUE(gt["leg_velocity_forward_ratio"]["mean"].is_null());
 }
 
 TEST(AggregateTest, SummaryJsonRoundTripKeepsTheOdometryEvaluation) {

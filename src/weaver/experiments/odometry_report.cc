@@ -29,7 +29,7 @@ std::string OdometryRow(const std::string& mode, const nlohmann::json& o) {
   std::string html = "<tr><td>" + HtmlEscape(mode) + "</td><td>" +
                      HtmlEscape(o.value("source", std::string())) + "</td>";
   if (!o.value("evaluated", false)) {
-    return html + "<td colspan='9' style='text-align:left'>navigation on ground truth: no " +
+    return html + "<td colspan='10' style='text-align:left'>navigation on ground truth: no " +
            "odometry error to report</td></tr>";
   }
   html += "<td>" + std::to_string(o["runs"].get<int>()) + "</td><td>" +
@@ -38,24 +38,27 @@ std::string OdometryRow(const std::string& mode, const nlohmann::json& o) {
           std::to_string(o["runs_above_paper_drift"].get<int>()) + "</td><td>" +
           MeanStdCell(o["drift_aligned_pct"], 2) + "</td><td>" + MeanStdCell(o["ate_m"], 3) +
           "</td><td>" + MeanStdCell(o["rpe_per_m"], 3) + "</td><td>" +
-          MeanStdCell(o["yaw_drift_deg_per_m"], 2) + "</td></tr>";
+          MeanStdCell(o["yaw_drift_deg_per_m"], 2) + "</td><td>" +
+          MeanStdCell(o["leg_velocity_forward_ratio"], 3) + "</td></tr>";
   return html;
 }
 
-/// Per set: drift, ATE, RPE and yaw drift, and the paper's OKVIS row below.
+/// Per set: drift, ATE, RPE and yaw drift, the legs' velocity factor against the truth
+/// (leg_velocity_check.h: above 1 when the stance feet slip backwards), and the paper's OKVIS
+/// row below.
 std::string OdometryTable(const nlohmann::json& j, const std::vector<std::string>& modes) {
   std::string html =
       "<table><tr><th>set</th><th>source</th><th>runs</th><th>distance [m]</th>"
       "<th>drift [%]</th><th>drift max [%]</th><th>runs &gt; 4 %</th>"
       "<th>drift, aligned [%]</th><th>ATE [m]</th><th>RPE over 1 m [m/m]</th>"
-      "<th>yaw drift [deg/m]</th></tr>";
+      "<th>yaw drift [deg/m]</th><th>legs' forward speed / truth</th></tr>";
   for (const auto& mode : modes) {
     const auto& set = j["sets"][mode];
     if (set.contains("odometry")) html += OdometryRow(mode, set["odometry"]);
   }
   html += "<tr><td>paper (sec 6.1)</td><td>OKVIS</td><td>45</td><td>&ndash;</td><td>" +
           Fmt(kPaperDriftPct, 1) + " &plusmn; " + Fmt(kPaperDriftStdPct, 1) +
-          "</td><td colspan='6'></td></tr>";
+          "</td><td colspan='7'></td></tr>";
   return html + "</table>";
 }
 

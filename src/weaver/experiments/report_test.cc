@@ -227,6 +227,8 @@ TEST(ReportTest, OdometrySectionComparesDriftWithThePaper) {
     s.odometry.source = "leg-inertial";
     s.odometry.evaluated = true;
     s.odometry.errors = EvaluateTrajectory(pair.estimate, pair.truth);
+    s.odometry.front_end.leg_velocity_checked = 50;
+    s.odometry.front_end.leg_velocity_forward_ratio = seed == 1 ? 1.0 : 1.1;
     records.push_back({"non-adaptive", seed, "d", s, ""});
     in.runs.push_back({"non-adaptive", seed, true, ts});
   }
@@ -236,6 +238,7 @@ TEST(ReportTest, OdometrySectionComparesDriftWithThePaper) {
   ASSERT_NE(html.find(section), std::string::npos);
   EXPECT_NE(html.find("<td>OKVIS</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>1.50 &plusmn; 0.71</td>"), std::string::npos);  // drift 1 % and 2 %
+  EXPECT_NE(html.find("<td>1.050 &plusmn; 0.071</td>"), std::string::npos);  // legs 1.0, 1.1
   EXPECT_EQ(html.find("no odometry error to report"), std::string::npos);
   // The first run from above and the error over distance of both runs.
   EXPECT_EQ(SvgsInSection(html, section), 2u);
