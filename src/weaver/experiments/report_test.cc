@@ -237,7 +237,7 @@ TEST(ReportTest, OdometrySectionComparesDriftWithThePaper) {
   const std::string section = "<h2>Odometry: the navigation estimate against ground truth</h2>";
   ASSERT_NE(html.find(section), std::string::npos);
   EXPECT_NE(html.find("<td>OKVIS</td>"), std::string::npos);
-  EXPECT_NE(html.find("<td>1.50 &plusmn; 0.71</td>"), std::string::npos);  // drift 1 % and 2 %
+  EXPECT_NE(html.find("<td>1.50 &plusmn; 0.71</td>"), std::string::npos);    // drift 1 % and 2 %
   EXPECT_NE(html.find("<td>1.050 &plusmn; 0.071</td>"), std::string::npos);  // legs 1.0, 1.1
   EXPECT_EQ(html.find("no odometry error to report"), std::string::npos);
   // The first run from above and the error over distance of both runs.

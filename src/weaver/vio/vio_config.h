@@ -59,12 +59,14 @@ struct EstimatorConfig {
     v.Field("outlier_px", outlier_px, {"px", {0.5, 100.0}, "error that drops an observation"});
     v.Field("min_tracked", min_tracked, {"-", {3, 1000}, "fewer usable features: vision lost"});
     v.Field("min_disparity", min_disparity, {"px", {0.1, 100.0}, "disparity to triangulate"});
-    v.Field("leg_max_gap", leg_max_gap, {"s",
+    v.Field("leg_max_gap", leg_max_gap,
+            {"s",
              {0.0, 1.0},
              "leg measurement to keyframe gap: leg_velocity_period / 2 + one bus period "
              "(sensors.joints.rate 50 Hz)"});
-    v.Field("leg_huber", leg_huber,
-            {"-", {0.0, 100.0}, "Huber threshold on the leg factor in stds (0: squared; Huber 1964)"});
+    v.Field(
+        "leg_huber", leg_huber,
+        {"-", {0.0, 100.0}, "Huber threshold on the leg factor in stds (0: squared; Huber 1964)"});
     v.Field("init_position_sigma", init_position_sigma,
             {"m", {1e-9, 10.0}, "initial position std"});
     v.Field("init_rotation_sigma", init_rotation_sigma,
