@@ -1,13 +1,17 @@
 #pragma once
-/// What the experiment report's charts share (report.cc, slope_report.cc): number formatting,
-/// the set colours, the legend and the mapping of data into a chart's plot area. Internal to
-/// the experiments module.
+/// The experiment report's charts (inline SVG) and what they share (report.cc,
+/// slope_report.cc, odometry_report.cc): number formatting, the set colours, the legend, the
+/// mapping of data into a chart's plot area, and the charts along the course. Internal to the
+/// experiments module.
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
+
+#include "weaver/experiments/report.h"
 
 namespace weaver::experiments {
 
@@ -35,5 +39,30 @@ struct PlotArea {
 
 /// A line of coloured set names (HTML).
 std::string Legend(const std::vector<std::string>& modes);
+
+/// One line of a chart along the course: binned mean, optionally with its one-sigma band.
+struct Series {
+  std::string name;
+  std::string color;
+  BinnedSeries data;
+  bool band = false;
+  std::string dash;  ///< SVG stroke-dasharray; empty: solid
+};
+
+/// A line chart along the course with optional one-sigma bands and segment boundaries (SVG).
+std::string LineChart(const std::string& title, const std::string& y_label,
+                      const std::vector<Series>& series, const std::vector<SegmentSpan>& segs,
+                      double x_end);
+
+/// Phase-plane chart of one angle (Figure 13): one-sigma ellipse per mode and segment (SVG).
+std::string EllipseChart(const std::string& title, const std::string& angle,
+                         const std::string& rate, const std::vector<std::string>& modes,
+                         const std::map<std::string, std::vector<const Timeseries*>>& by_mode,
+                         const std::vector<SegmentSpan>& segs);
+
+/// The course's height along x (centre line and highest point across the width), on the same
+/// x axis as LineChart (SVG).
+std::string ProfileChart(const CourseProfile& p, const std::vector<SegmentSpan>& segs,
+                         double x_end);
 
 }  // namespace weaver::experiments
