@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "weaver/experiments/base64.h"
 #include "weaver/model/leg_id.h"
 #include "weaver/perception/exteroceptive.h"
 #include "weaver/sim/world.h"
@@ -21,8 +22,6 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little,
               "recording blocks are written as the machine's bytes: little-endian only");
-
-constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
 /// The "dtype" of a block of T (docs/recording.md "Blocks").
 template <class T>
@@ -526,69 +525,6 @@ Vec3 Recording::body_position(int frame, int body) const {
 int Recording::FrameAt(double time) const {
   const auto it = std::upper_bound(t.begin(), t.end(), static_cast<float>(time));
   return it == t.begin() ? 0 : static_cast<int>(it - t.begin()) - 1;
-}
-
-std::string EncodeBase64(const void* data, std::size_t size) {
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  std::string out;
-  out.reserve((size + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < size; i += 3) {
-    const std::uint32_t v = (std::uint32_t{p[i]} << 16) | (std::uint32_t{p[i + 1]} << 8) | p[i + 2];
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += kAlphabet[(v >> 6) & 63];
-    out += kAlphabet[v & 63];
-  }
-  if (i < size) {
-    std::uint32_t v = std::uint32_t{p[i]} << 16;
-    if (i + 1 < size) v |= std::uint32_t{p[i + 1]} << 8;
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < size ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
-
-std::vector<std::uint8_t> DecodeBase64(const std::string& text) {
-  if (text.size() % 4 != 0) {
-    throw std::runtime_error("base64: length " + std::to_string(text.size()) +
-                             " is not a multiple of 4");
-  }
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::vector<std::uint8_t> out;
-  out.reserve(text.size() / 4 * 3);
-  for (std::size_t i = 0; i < text.size(); i += 4) {
-    int v[4];
-    int pad = 0;
-    for (int k = 0; k < 4; ++k) {
-      const char c = text[i + static_cast<std::size_t>(k)];
-      if (c == '=' && i + 4 == text.size() && k >= 2) {
-        v[k] = 0;
-        ++pad;
-        continue;
-      }
-      v[k] = pad ? -1 : value(c);
-      if (v[k] < 0) {
-        throw std::runtime_error("base64: bad character at offset " +
-                                 std::to_string(i + static_cast<std::size_t>(k)));
-      }
-    }
-    const std::uint32_t w = (std::uint32_t(v[0]) << 18) | (std::uint32_t(v[1]) << 12) |
-                            (std::uint32_t(v[2]) << 6) | std::uint32_t(v[3]);
-    out.push_back(static_cast<std::uint8_t>(w >> 16));
-    if (pad < 2) out.push_back(static_cast<std::uint8_t>((w >> 8) & 255));
-    if (pad < 1) out.push_back(static_cast<std::uint8_t>(w & 255));
-  }
-  return out;
 }
 
 std::string RecordingToJson(const Recording& r, const RecordingJsonOptions& options) {

@@ -106,11 +106,6 @@ Recording RecordingFromJson(const std::string& text);
 std::string RecordingChunkJson(const Recording& recording, int from_frame, int from_patch,
                                int from_signal, bool done);
 
-/// Base64 (RFC 4648, with padding) of raw bytes, and back (throws std::runtime_error on a
-/// character outside the alphabet or a bad length).
-std::string EncodeBase64(const void* data, std::size_t size);
-std::vector<std::uint8_t> DecodeBase64(const std::string& text);
-
 /// Fills a Recording while a run simulates: call Sample once per control tick.
 class RunRecorder {
  public:

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "weaver/experiments/base64.h"
+
 namespace weaver::experiments {
 namespace {
 
@@ -301,31 +303,6 @@ TEST(RecordingTest, BadQuantisedPosesNameTheKey) {
   }
   EXPECT_NE(error.find("row 0 is not 3 integer steps within 2^53 ([1,2.5,3])"), std::string::npos)
       << error;
-}
-
-TEST(Base64Test, Rfc4648Vectors) {
-  const std::pair<std::string, std::string> cases[] = {{"", ""},
-                                                       {"f", "Zg=="},
-                                                       {"fo", "Zm8="},
-                                                       {"foo", "Zm9v"},
-                                                       {"foob", "Zm9vYg=="},
-                                                       {"fooba", "Zm9vYmE="},
-                                                       {"foobar", "Zm9vYmFy"}};
-  for (const auto& [plain, coded] : cases) {
-    EXPECT_EQ(EncodeBase64(plain.data(), plain.size()), coded);
-    const auto back = DecodeBase64(coded);
-    EXPECT_EQ(std::string(back.begin(), back.end()), plain);
-  }
-}
-
-TEST(Base64Test, RejectsBadInputWithItsPosition) {
-  EXPECT_THROW(DecodeBase64("Zm9"), std::runtime_error);
-  try {
-    DecodeBase64("Zm9v*mFy");
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("offset 4"), std::string::npos) << e.what();
-  }
 }
 
 // Found by the recording fuzzer (issue 14 item 5, tests/fuzz/regressions/recording): a number

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "weaver/experiments/base64.h"
 #include "weaver/experiments/odometry_report.h"
-#include "weaver/experiments/recording.h"  // EncodeBase64
 #include "weaver/experiments/report_charts.h"
 #include "weaver/experiments/slope_report.h"
 
