@@ -252,6 +252,8 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     min_disparity: 1.0                    # [px] disparity to triangulate
     leg_max_gap: 0.07                     # [s] leg measurement to keyframe gap: leg_velocity_period / 2 + one bus period (sensors.joints.rate 50 Hz)
     leg_huber: 1.345                      # Huber threshold on the leg factor in stds (0: squared; Huber 1964)
+    leg_bias_walk: 0.002                  # [m/s/sqrt(s)] random walk of the legs' velocity bias while seeing (0: none; the calibration courses' largest mean bias in 6 s, scripts/measure-leg-sigma)
+    init_leg_bias_sigma: 0.005            # [m/s] initial leg bias std (the calibration courses' largest mean bias)
     init_position_sigma: 0.001            # [m] initial position std
     init_rotation_sigma: 0.001            # [rad] initial attitude std
     init_velocity_sigma: 0.05             # [m/s] initial velocity std

@@ -192,6 +192,7 @@ json Spread(const std::vector<double>& values) {
 json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) {
   std::vector<double> drift, aligned, ate, ate_yaw, rpe, rpe_max, yaw, yaw_per_m, distance;
   std::vector<double> leg_ratio, leg_rms_forward, leg_rms_lateral;  // leg_velocity_check.h
+  std::vector<double> leg_bias, leg_bias_estimate;  // measured and estimated, forward
   std::string source;
   int above = 0;
   for (const auto& r : runs) {
@@ -214,6 +215,8 @@ json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) 
       leg_ratio.push_back(o.front_end.leg_velocity_forward_ratio);
       leg_rms_forward.push_back(o.front_end.leg_velocity_rms_forward);
       leg_rms_lateral.push_back(o.front_end.leg_velocity_rms_lateral);
+      leg_bias.push_back(o.front_end.leg_velocity_bias_forward);
+      leg_bias_estimate.push_back(o.front_end.leg_bias_estimate_forward);
     }
   }
   return {{"source", source},
@@ -232,6 +235,8 @@ json OdometryStats(const std::vector<RunRecord>& runs, const std::string& mode) 
           {"leg_velocity_forward_ratio", Spread(leg_ratio)},
           {"leg_velocity_rms_forward_mps", Spread(leg_rms_forward)},
           {"leg_velocity_rms_lateral_mps", Spread(leg_rms_lateral)},
+          {"leg_velocity_bias_forward_mps", Spread(leg_bias)},
+          {"leg_bias_estimate_forward_mps", Spread(leg_bias_estimate)},
           {"paper_drift_pct", {{"mean", kPaperDriftPct}, {"std", kPaperDriftStdPct}}}};
 }
 

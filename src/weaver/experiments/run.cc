@@ -253,6 +253,8 @@ OdometrySummary EvaluateOdometry(const sim::World& world, const stack::Controlle
     f.stereo_ambiguous = static_cast<double>(c->stereo_ambiguous) / n;
     f.stereo_no_round_trip = static_cast<double>(c->stereo_no_round_trip) / n;
     f.stereo_refine_failed = static_cast<double>(c->stereo_refine_failed) / n;
+    f.leg_bias_estimate_forward = c->leg_bias_forward_sum / n;
+    f.leg_bias_estimate_lateral = c->leg_bias_lateral_sum / n;
   }
   return o;
 }

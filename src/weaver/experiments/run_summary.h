@@ -156,6 +156,10 @@ struct VioFrontEndSummary {
   double leg_velocity_rms_lateral = 0.0;
   double leg_velocity_rms_vertical = 0.0;
   double leg_velocity_forward_ratio = 0.0;
+  /// The estimator's own estimate of the legs' bias, mean over frames, per body axis [m/s]
+  /// (vio.estimator.leg_bias_walk; 0 without the bias state): to set beside the measured one.
+  double leg_bias_estimate_forward = 0.0;
+  double leg_bias_estimate_lateral = 0.0;
 
   /// The single field list of summary.json odometry.front_end (names are part of the JSON
   /// contract): `v(name, field)` for each figure.
@@ -177,6 +181,8 @@ struct VioFrontEndSummary {
     v("leg_velocity_bias_forward_mps", self.leg_velocity_bias_forward);
     v("leg_velocity_bias_lateral_mps", self.leg_velocity_bias_lateral);
     v("leg_velocity_bias_vertical_mps", self.leg_velocity_bias_vertical);
+    v("leg_bias_estimate_forward_mps", self.leg_bias_estimate_forward);
+    v("leg_bias_estimate_lateral_mps", self.leg_bias_estimate_lateral);
     v("leg_velocity_rms_forward_mps", self.leg_velocity_rms_forward);
     v("leg_velocity_rms_lateral_mps", self.leg_velocity_rms_lateral);
     v("leg_velocity_rms_vertical_mps", self.leg_velocity_rms_vertical);

@@ -144,8 +144,24 @@ ceres::CostFunction* ImuFactor::Create(const ImuPreintegration& pre) {
 }
 
 ceres::CostFunction* LegVelocityFactor::Create(const Vec3& v_WI_I, double sigma) {
+  return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize,
+                                         kLegBiasSize>(new LegVelocityFactor(v_WI_I, sigma));
+}
+
+ceres::CostFunction* LegVelocityFactor::CreateUnbiased(const Vec3& v_WI_I, double sigma) {
   return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize>(
       new LegVelocityFactor(v_WI_I, sigma));
+}
+
+bool LegBiasWalkFactor::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  for (int k = 0; k < 3; ++k) residuals[k] = (parameters[1][k] - parameters[0][k]) * inv_sigma_;
+  for (int b = 0; b < 2; ++b) {
+    if (jacobians == nullptr || jacobians[b] == nullptr) continue;
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jacobians[b]);
+    J = Eigen::Matrix3d::Identity() * (b == 0 ? -inv_sigma_ : inv_sigma_);
+  }
+  return true;
 }
 
 LinearPriorFactor::LinearPriorFactor(std::vector<PriorBlock> blocks, Eigen::MatrixXd J,

@@ -4,6 +4,7 @@
 /// Parameter blocks (all double arrays):
 ///   pose[7]       = [p_WI (3) [m], q_WI (x, y, z, w)]: the IMU frame I in W;
 ///   speed_bias[9] = [v_WI (3) [m/s], gyro bias (3) [rad/s], accel bias (3) [m/s^2]];
+///   leg_bias[3]   = b_L [m/s]: the legs' velocity bias in I (what slipping feet add);
 ///   point[3]      = p_WL [m]: a landmark in W.
 /// The pose lives on R^3 x SO(3) with the right perturbation (PoseManifold):
 ///   pose [+] [dp, dtheta] = [p + dp, q * Exp(dtheta)],  dtheta in I [rad].
@@ -14,6 +15,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -28,6 +30,8 @@ inline constexpr int kPoseSize = 7;
 inline constexpr int kPoseTangentSize = 6;
 /// Size of a speed-and-bias block.
 inline constexpr int kSpeedBiasSize = 9;
+/// Size of a leg velocity bias block.
+inline constexpr int kLegBiasSize = 3;
 /// Size of a landmark block.
 inline constexpr int kPointSize = 3;
 
@@ -108,27 +112,54 @@ struct ImuFactor {
   Eigen::Matrix<double, 15, 15> sqrt_info;  ///< upper-triangular L^T with L L^T = Sigma^-1
 };
 
-/// Leg-kinematics velocity factor on one keyframe: r = (R_WI^T v_WI - v_WI_I) / sigma, where
-/// v_WI_I = v_WB_B + omega_I x p_BI is the leg-kinematics velocity of B moved to the IMU point
-/// (I and B share axes). Blocks: pose, speed_bias. 3 residuals.
+/// Leg-kinematics velocity factor on one keyframe: r = (R_WI^T v_WI + b_L - v_WI_I) / sigma,
+/// where v_WI_I = v_WB_B + omega_I x p_BI is the leg-kinematics velocity of B moved to the IMU
+/// point (I and B share axes) and b_L the legs' bias: the legs measure the body's velocity plus
+/// b_L plus white noise (the model of VILENS, Wisth et al., T-RO 2023). Blocks: pose,
+/// speed_bias, leg_bias (Create), or pose, speed_bias with b_L = 0 (CreateUnbiased).
+/// 3 residuals.
 struct LegVelocityFactor {
   /// `v_WI_I` [m/s] measured velocity of I expressed in I, `sigma` [m/s] per axis.
   LegVelocityFactor(const Vec3& v_measured_I, double sigma)
       : v_WI_I(v_measured_I), inv_sigma(1.0 / sigma) {}
-  /// Templated residual.
+  /// Templated residual with the legs' bias.
   template <class T>
-  bool operator()(const T* pose, const T* sb, T* residuals) const {
+  bool operator()(const T* pose, const T* sb, const T* leg_bias, T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q_WI(pose + 3);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> v_WI(sb);
     const Eigen::Matrix<T, 3, 1> v_I = q_WI.conjugate() * v_WI;
-    for (int k = 0; k < 3; ++k) residuals[k] = (v_I[k] - T(v_WI_I[k])) * T(inv_sigma);
+    for (int k = 0; k < 3; ++k) {
+      residuals[k] = (v_I[k] + leg_bias[k] - T(v_WI_I[k])) * T(inv_sigma);
+    }
     return true;
   }
-  /// The Ceres cost function over this functor.
+  /// Templated residual without a bias (b_L = 0).
+  template <class T>
+  bool operator()(const T* pose, const T* sb, T* residuals) const {
+    const T zero[3] = {T(0.0), T(0.0), T(0.0)};
+    return (*this)(pose, sb, zero, residuals);
+  }
+  /// The Ceres cost function over this functor, with the bias block.
   static ceres::CostFunction* Create(const Vec3& v_WI_I, double sigma);
+  /// The Ceres cost function over this functor, without it.
+  static ceres::CostFunction* CreateUnbiased(const Vec3& v_WI_I, double sigma);
 
   Vec3 v_WI_I;       ///< [m/s]
   double inv_sigma;  ///< [s/m]
+};
+
+/// Random walk of the legs' bias between keyframes i and j, dt apart:
+/// r = (b_L,j - b_L,i) / (sigma_walk sqrt(dt)). Blocks: leg_bias_i, leg_bias_j. 3 residuals.
+class LegBiasWalkFactor final : public ceres::SizedCostFunction<3, kLegBiasSize, kLegBiasSize> {
+ public:
+  /// `walk` [m/s/sqrt(s)] density, `dt` [s] (both > 0).
+  LegBiasWalkFactor(double walk, double dt) : inv_sigma_(1.0 / (walk * std::sqrt(dt))) {}
+  /// Residual and Jacobians (+-I / sigma).
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  double inv_sigma_;
 };
 
 /// Kind of a parameter block in a linear prior.

@@ -156,11 +156,48 @@ TEST(LegVelocityFactor, ResidualInImuFrame) {
   std::unique_ptr<ceres::CostFunction> cost(LegVelocityFactor::Create(Vec3(0.3, 0.0, 0.0), 0.1));
   const std::vector<double> pose = MakePose(Vec3::Zero(), Vec3(0.0, 0.0, kPi / 2));
   const std::vector<double> sb = {0.0, 0.3, 0.0, 0, 0, 0, 0, 0, 0};  // along y_W = x_I
-  const double* params[2] = {pose.data(), sb.data()};
+  const std::vector<double> no_bias = {0.0, 0.0, 0.0};
+  const double* params[3] = {pose.data(), sb.data(), no_bias.data()};
   double r[3];
   ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
   for (double v : r) EXPECT_NEAR(v, 0.0, 1e-12);
-  EXPECT_LT(TangentJacobianError(*cost, {pose, sb}), kJacobianTol);
+  EXPECT_LT(TangentJacobianError(*cost, {pose, sb, no_bias}), kJacobianTol);
+  std::unique_ptr<ceres::CostFunction> unbiased(
+      LegVelocityFactor::CreateUnbiased(Vec3(0.3, 0.0, 0.0), 0.1));
+  ASSERT_TRUE(unbiased->Evaluate(params, r, nullptr));
+  for (double v : r) EXPECT_NEAR(v, 0.0, 1e-12);
+  EXPECT_LT(TangentJacobianError(*unbiased, {pose, sb}), kJacobianTol);
+}
+
+// Legs that over-read by b_L: the true velocity plus that bias explains the measurement.
+TEST(LegVelocityFactor, TheBiasIsWhatTheLegsAddInImuAxes) {
+  std::unique_ptr<ceres::CostFunction> cost(LegVelocityFactor::Create(Vec3(0.32, 0.0, 0.0), 0.1));
+  const std::vector<double> pose = MakePose(Vec3::Zero(), Vec3(0.0, 0.0, kPi / 2));
+  const std::vector<double> sb = {0.0, 0.3, 0.0, 0, 0, 0, 0, 0, 0};
+  const std::vector<double> bias = {0.02, 0.0, 0.0};  // along x_I
+  const double* params[3] = {pose.data(), sb.data(), bias.data()};
+  double r[3];
+  ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
+  for (double v : r) EXPECT_NEAR(v, 0.0, 1e-12);
+  const std::vector<double> wrong_axis = {0.0, 0.02, 0.0};  // along y_I = -x_W
+  params[2] = wrong_axis.data();
+  ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
+  EXPECT_NEAR(r[0], -0.2, 1e-12);
+  EXPECT_NEAR(r[1], 0.2, 1e-12);
+  EXPECT_LT(TangentJacobianError(*cost, {pose, sb, bias}), kJacobianTol);
+}
+
+TEST(LegBiasWalkFactor, WhitenedByTheWalkOverTheInterval) {
+  const LegBiasWalkFactor f(0.01, 0.25);  // std of the step: 0.01 * 0.5 = 0.005 m/s
+  const std::vector<double> b0 = {0.01, -0.02, 0.0};
+  const std::vector<double> b1 = {0.015, -0.02, 0.01};
+  const double* params[2] = {b0.data(), b1.data()};
+  double r[3];
+  ASSERT_TRUE(f.Evaluate(params, r, nullptr));
+  EXPECT_NEAR(r[0], 1.0, 1e-12);
+  EXPECT_NEAR(r[1], 0.0, 1e-12);
+  EXPECT_NEAR(r[2], 2.0, 1e-12);
+  EXPECT_LT(TangentJacobianError(f, {b0, b1}), kJacobianTol);
 }
 
 TEST(LinearPriorFactor, JacobiansMatchFiniteDifferences) {

@@ -69,6 +69,7 @@ EstimatorStatus SlidingWindowEstimator::AddFrame(const FrameFeatures& frame) {
   AttachLegFactor(kf);
   const bool vision = AddObservations(frame, kf) >= config_.min_tracked;
   if (!vision) ++counters_.vision_lost_frames;
+  AttachLegBiasWalk(kf, vision);
 
   const auto t_solve = std::chrono::steady_clock::now();
   ceres::Solver::Summary summary;
@@ -141,6 +142,8 @@ SlidingWindowEstimator::Keyframe& SlidingWindowEstimator::CreateKeyframe(double 
     s = pre.Predict(s_prev);
     imu_factor.reset(ImuFactor::Create(pre));
   }
+  const std::array<double, kLegBiasSize> leg_bias =
+      keyframes_.empty() ? std::array<double, kLegBiasSize>{} : keyframes_.back().leg_bias;
   Keyframe& kf = keyframes_.emplace_back();
   kf.seq = next_seq_++;
   kf.stamp = stamp;
@@ -150,24 +153,34 @@ SlidingWindowEstimator::Keyframe& SlidingWindowEstimator::CreateKeyframe(double 
                    s.gyro_bias.x(),  s.gyro_bias.y(),  s.gyro_bias.z(),
                    s.accel_bias.x(), s.accel_bias.y(), s.accel_bias.z()};
   kf.omega_I = GyroAt(stamp) - s.gyro_bias;
+  kf.leg_bias = leg_bias;
   kf.imu = std::move(imu_factor);
   ++counters_.keyframes;
-  if (kf.seq == 0) {
-    // Initial prior: the given state with the configured stds (r0 = 0 at x0).
-    Eigen::VectorXd sigma(15);
-    sigma << Vec3::Constant(config_.init_position_sigma),
-        Vec3::Constant(config_.init_rotation_sigma), Vec3::Constant(config_.init_velocity_sigma),
-        Vec3::Constant(config_.init_gyro_bias_sigma), Vec3::Constant(config_.init_accel_bias_sigma);
-    std::vector<PriorBlock> blocks = {
-        {BlockKind::kPose, kPoseSize, std::vector<double>(kf.pose.begin(), kf.pose.end())},
-        {BlockKind::kVector, kSpeedBiasSize,
-         std::vector<double>(kf.speed_bias.begin(), kf.speed_bias.end())}};
-    prior_.factor = std::make_unique<LinearPriorFactor>(
-        std::move(blocks), Eigen::MatrixXd(sigma.cwiseInverse().asDiagonal()),
-        Eigen::VectorXd::Zero(15));
-    prior_.blocks = {kf.pose.data(), kf.speed_bias.data()};
-  }
+  if (kf.seq == 0) SetInitialPrior(kf);
   return kf;
+}
+
+// The given state with the configured stds (r0 = 0 at x0), and b_L = 0 when it is a state.
+void SlidingWindowEstimator::SetInitialPrior(Keyframe& kf) {
+  const int n = 15 + (leg_bias_on() ? kLegBiasSize : 0);
+  Eigen::VectorXd sigma(n);
+  sigma.head<15>() << Vec3::Constant(config_.init_position_sigma),
+      Vec3::Constant(config_.init_rotation_sigma), Vec3::Constant(config_.init_velocity_sigma),
+      Vec3::Constant(config_.init_gyro_bias_sigma), Vec3::Constant(config_.init_accel_bias_sigma);
+  std::vector<PriorBlock> blocks = {
+      {BlockKind::kPose, kPoseSize, std::vector<double>(kf.pose.begin(), kf.pose.end())},
+      {BlockKind::kVector, kSpeedBiasSize,
+       std::vector<double>(kf.speed_bias.begin(), kf.speed_bias.end())}};
+  prior_.blocks = {kf.pose.data(), kf.speed_bias.data()};
+  if (leg_bias_on()) {
+    sigma.tail<kLegBiasSize>() = Vec3::Constant(config_.init_leg_bias_sigma);
+    blocks.push_back({BlockKind::kVector, kLegBiasSize,
+                      std::vector<double>(kf.leg_bias.begin(), kf.leg_bias.end())});
+    prior_.blocks.push_back(kf.leg_bias.data());
+  }
+  prior_.factor = std::make_unique<LinearPriorFactor>(
+      std::move(blocks), Eigen::MatrixXd(sigma.cwiseInverse().asDiagonal()),
+      Eigen::VectorXd::Zero(n));
 }
 
 void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
@@ -183,7 +196,19 @@ void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
   // The leg velocity of B moved to the IMU point: v_WI_I = v_WB_B + omega x p_BI.
   const Vec3 bg(kf.speed_bias[3], kf.speed_bias[4], kf.speed_bias[5]);
   const Vec3 omega = GyroAt(best->stamp) - bg;
-  kf.leg.reset(LegVelocityFactor::Create(best->v_WB_B + omega.cross(p_BI_), best->sigma));
+  const Vec3 v_WI_I = best->v_WB_B + omega.cross(p_BI_);
+  kf.leg.reset(leg_bias_on() ? LegVelocityFactor::Create(v_WI_I, best->sigma)
+                             : LegVelocityFactor::CreateUnbiased(v_WI_I, best->sigma));
+}
+
+// The legs' bias walks with the time vision sees it. Blind, nothing observes it apart from the
+// IMU's velocity, whose own drift it would then follow (on synthetic data with unbiased legs,
+// a bias free to walk through 5 s blind wandered 0.03 m/s and tripled the error): it is held.
+void SlidingWindowEstimator::AttachLegBiasWalk(Keyframe& kf, bool vision) {
+  if (!leg_bias_on() || keyframes_.size() < 2) return;
+  const double dt = kf.stamp - keyframes_[keyframes_.size() - 2].stamp;
+  constexpr double kHeld = 1e-6;  // [s]: an equality to within 0.005 * 1e-3 m/s
+  kf.leg_walk = std::make_unique<LegBiasWalkFactor>(config_.leg_bias_walk, vision ? dt : kHeld);
 }
 
 int SlidingWindowEstimator::AddObservations(const FrameFeatures& frame, Keyframe& kf) {
@@ -257,10 +282,14 @@ bool SlidingWindowEstimator::EvaluateObservation(const Observation& obs, const L
 }
 
 double* SlidingWindowEstimator::PoseCopy(std::size_t k) {
-  return solve_params_.data() + k * (kPoseSize + kSpeedBiasSize);
+  return solve_params_.data() + k * (kPoseSize + kSpeedBiasSize + kLegBiasSize);
 }
 
 double* SlidingWindowEstimator::SpeedBiasCopy(std::size_t k) { return PoseCopy(k) + kPoseSize; }
+
+double* SlidingWindowEstimator::LegBiasCopy(std::size_t k) {
+  return SpeedBiasCopy(k) + kSpeedBiasSize;
+}
 
 // Ceres orders the blocks of an elimination group by their addresses, and the keyframes (deque)
 // and landmarks (hash-map nodes) lie wherever the heap put them. The solve therefore works on
@@ -268,7 +297,8 @@ double* SlidingWindowEstimator::SpeedBiasCopy(std::size_t k) { return PoseCopy(k
 // same blocks in the same order, so the same result, in every run.
 void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
                                                ceres::ParameterBlockOrdering* ordering) {
-  solve_params_.assign(keyframes_.size() * (kPoseSize + kSpeedBiasSize) + 3 * landmarks_.size(),
+  solve_params_.assign(keyframes_.size() * (kPoseSize + kSpeedBiasSize + kLegBiasSize) +
+                           kPointSize * landmarks_.size(),
                        0.0);
   for (std::size_t k = 0; k < keyframes_.size(); ++k) {
     const Keyframe& kf = keyframes_[k];
@@ -278,7 +308,18 @@ void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
     problem->AddParameterBlock(SpeedBiasCopy(k), kSpeedBiasSize);
     ordering->AddElementToGroup(PoseCopy(k), 1);
     ordering->AddElementToGroup(SpeedBiasCopy(k), 1);
-    if (kf.leg) {
+    if (leg_bias_on()) {
+      std::copy(kf.leg_bias.begin(), kf.leg_bias.end(), LegBiasCopy(k));
+      problem->AddParameterBlock(LegBiasCopy(k), kLegBiasSize);
+      ordering->AddElementToGroup(LegBiasCopy(k), 1);
+      if (kf.leg_walk && k > 0) {
+        problem->AddResidualBlock(kf.leg_walk.get(), nullptr, LegBiasCopy(k - 1), LegBiasCopy(k));
+      }
+    }
+    if (kf.leg && leg_bias_on()) {
+      problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(), PoseCopy(k), SpeedBiasCopy(k),
+                                LegBiasCopy(k));
+    } else if (kf.leg) {
       problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(), PoseCopy(k), SpeedBiasCopy(k));
     }
   }
@@ -288,6 +329,7 @@ void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
       for (std::size_t k = 0; k < keyframes_.size(); ++k) {
         if (b == keyframes_[k].pose.data()) blocks.push_back(PoseCopy(k));
         if (b == keyframes_[k].speed_bias.data()) blocks.push_back(SpeedBiasCopy(k));
+        if (b == keyframes_[k].leg_bias.data()) blocks.push_back(LegBiasCopy(k));
       }
     }
     if (blocks.size() == prior_.blocks.size()) {
@@ -362,6 +404,9 @@ bool SlidingWindowEstimator::Solve(ceres::Solver::Summary* summary) {
     std::copy(PoseCopy(k), PoseCopy(k) + kPoseSize, keyframes_[k].pose.begin());
     std::copy(SpeedBiasCopy(k), SpeedBiasCopy(k) + kSpeedBiasSize,
               keyframes_[k].speed_bias.begin());
+    if (leg_bias_on()) {
+      std::copy(LegBiasCopy(k), LegBiasCopy(k) + kLegBiasSize, keyframes_[k].leg_bias.begin());
+    }
   }
   for (const auto& [lm, p_W] : points) std::copy(p_W, p_W + 3, lm->p_W.begin());
   counters_.iterations = static_cast<int>(summary->iterations.size());
@@ -392,6 +437,7 @@ void SlidingWindowEstimator::MarginalizeOldest() {
     Marginalizer m;
     m.AddBlock(old.pose.data(), BlockKind::kPose, kPoseSize, true);
     m.AddBlock(old.speed_bias.data(), BlockKind::kVector, kSpeedBiasSize, true);
+    if (leg_bias_on()) m.AddBlock(old.leg_bias.data(), BlockKind::kVector, kLegBiasSize, true);
     if (prior_.factor) m.AddFactor({prior_.factor.get(), nullptr, prior_.blocks});
     if (keyframes_.size() >= 2) {
       Keyframe& next = keyframes_[1];
@@ -399,8 +445,15 @@ void SlidingWindowEstimator::MarginalizeOldest() {
           {next.imu.get(),
            nullptr,
            {old.pose.data(), old.speed_bias.data(), next.pose.data(), next.speed_bias.data()}});
+      if (next.leg_walk) {
+        m.AddFactor({next.leg_walk.get(), nullptr, {old.leg_bias.data(), next.leg_bias.data()}});
+      }
     }
-    if (old.leg) {
+    if (old.leg && leg_bias_on()) {
+      m.AddFactor({old.leg.get(),
+                   leg_huber_.get(),
+                   {old.pose.data(), old.speed_bias.data(), old.leg_bias.data()}});
+    } else if (old.leg) {
       m.AddFactor({old.leg.get(), leg_huber_.get(), {old.pose.data(), old.speed_bias.data()}});
     }
     // Landmarks first seen in the oldest keyframe go with it, with all their observations.
@@ -431,8 +484,16 @@ bool SlidingWindowEstimator::Diverged(const ceres::Solver::Summary& summary) con
     if (s.v_WI.norm() > config_.max_speed) return true;
     if (s.gyro_bias.norm() > config_.max_gyro_bias) return true;
     if (s.accel_bias.norm() > config_.max_accel_bias) return true;
+    // A leg bias as fast as the divergence speed is no bias.
+    if (Eigen::Map<const Vec3>(kf.leg_bias.data()).norm() > config_.max_speed) return true;
   }
   return false;
+}
+
+Vec3 SlidingWindowEstimator::leg_bias() const {
+  if (keyframes_.empty()) return Vec3::Zero();
+  const auto& b = keyframes_.back().leg_bias;
+  return Vec3(b[0], b[1], b[2]);
 }
 
 void SlidingWindowEstimator::UpdateLatest() {

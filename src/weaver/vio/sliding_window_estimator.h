@@ -1,12 +1,15 @@
 #pragma once
 /// Keyframe sliding-window visual-inertial-leg odometry (module vio), solved with Ceres.
 ///
-/// States per keyframe k: X_WI,k (PoseManifold) and [v_WI, b_g, b_a]_k; landmarks: points p_WL
-/// in W, initialised by stereo triangulation from the first observation with a disparity.
+/// States per keyframe k: X_WI,k (PoseManifold), [v_WI, b_g, b_a]_k and the legs' velocity bias
+/// b_L,k (when vio.estimator.leg_bias_walk > 0); landmarks: points p_WL in W, initialised by
+/// stereo triangulation from the first observation with a disparity.
 /// Factors (factors.h): stereo reprojection (left u, v and the right u when a disparity is
 /// given) with a Huber loss in pixels; IMU preintegration between consecutive keyframes with the
 /// bias random walk (Forster et al., TRO 2017); leg-kinematics velocity on each keyframe
-/// (beyond OKVIS: the estimate survives the camera going blind); a linear prior from the
+/// (beyond OKVIS: the estimate survives the camera going blind), biased by b_L, which walks
+/// between keyframes (VILENS, Wisth et al., T-RO 2023: vision learns what slipping feet add,
+/// and a blind spell keeps the last estimate); a linear prior from the
 /// marginalised past (Leutenegger et al., IJRR 2015), which at start is the Initialize prior.
 ///
 /// Keyframe policy: every frame is a keyframe. At 5-10 Hz and up to 0.35 m/s the robot moves
@@ -89,6 +92,9 @@ class SlidingWindowEstimator {
 
   /// State of B at the newest keyframe.
   const NavState& latest() const { return latest_; }
+  /// The legs' velocity bias b_L in I (= B axes) at the newest keyframe [m/s]; zero without
+  /// the bias state.
+  Vec3 leg_bias() const;
   /// State of B at time t >= the newest keyframe: the newest keyframe propagated with the IMU
   /// samples since (held last sample beyond the newest one), for the control tick.
   NavState Propagate(double t) const;
@@ -119,19 +125,25 @@ class SlidingWindowEstimator {
     double stamp = 0.0;
     std::array<double, kPoseSize> pose{};             // X_WI: p, q (x, y, z, w)
     std::array<double, kSpeedBiasSize> speed_bias{};  // v_WI, b_g, b_a
+    std::array<double, kLegBiasSize> leg_bias{};      // b_L (held at zero without the state)
     Vec3 omega_I = Vec3::Zero();                      // bias-corrected rate at the stamp [rad/s]
     std::unique_ptr<ceres::CostFunction> imu;         // from the previous keyframe (none first)
     std::unique_ptr<ceres::CostFunction> leg;         // leg velocity factor (optional)
+    std::unique_ptr<ceres::CostFunction> leg_walk;    // b_L from the previous keyframe
   };
 
   bool ValidFrame(const FrameFeatures& frame) const;
   Keyframe& CreateKeyframe(double stamp);
+  void SetInitialPrior(Keyframe& kf);
   void AttachLegFactor(Keyframe& kf);
+  void AttachLegBiasWalk(Keyframe& kf, bool vision);
   int AddObservations(const FrameFeatures& frame, Keyframe& kf);
   bool EvaluateObservation(const Observation& obs, const Landmark& lm, double* error_px);
   bool Solve(ceres::Solver::Summary* summary);
   double* PoseCopy(std::size_t k);       // keyframe k's pose in solve_params_
   double* SpeedBiasCopy(std::size_t k);  // keyframe k's speed and biases in solve_params_
+  double* LegBiasCopy(std::size_t k);    // keyframe k's leg bias in solve_params_
+  bool leg_bias_on() const { return config_.leg_bias_walk > 0.0; }
   void AddKeyframeBlocks(ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering);
   std::vector<std::pair<Landmark*, double*>> AddLandmarkBlocks(
       ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering, int* num_observations);

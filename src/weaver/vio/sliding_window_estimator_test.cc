@@ -24,6 +24,7 @@ struct ReplayResult {
   std::vector<double> position_error;  // |p_WB - true| [m]
   std::vector<double> yaw_error;       // [rad]
   std::vector<EstimatorStatus> status;
+  std::vector<Vec3> leg_bias;          // the legs' bias estimate after each frame [m/s]
   Vec3 final_gyro_bias = Vec3::Zero();
   int max_keyframes = 0;
   double distance = 0.0;                   // true path length [m]
@@ -65,6 +66,7 @@ ReplayResult Replay(const SyntheticSequence& seq, const EstimatorConfig& config,
     out.stamp.push_back(frame.stamp);
     out.position_error.push_back((est.latest().p_WB - truth.p_WB).norm());
     out.yaw_error.push_back(YawError(est.latest().q_WB, truth.q_WB));
+    out.leg_bias.push_back(est.leg_bias());
     out.distance += (truth.p_WB - last_p).norm();
     last_p = truth.p_WB;
     const Eigen::MatrixXd H = est.PriorHessian();
@@ -218,6 +220,7 @@ TEST(SlidingWindowEstimator, TheHuberLossOnTheLegsLimitsASlipWhileBlind) {
     }
   }
   EstimatorConfig robust = ConfigFor(seq);
+  robust.leg_bias_walk = 0.0;  // the loss alone (the bias state has its own test)
   ASSERT_GT(robust.leg_huber, 0.0);
   EstimatorConfig squared = robust;
   squared.leg_huber = 0.0;
@@ -231,6 +234,55 @@ TEST(SlidingWindowEstimator, TheHuberLossOnTheLegsLimitsASlipWhileBlind) {
               err_with, err_without);
   EXPECT_GT(n, 20);
   EXPECT_LT(err_with, 0.7 * err_without);
+}
+
+// Feet that slip backwards make the legs over-read by 0.03 m/s along the walk, all the time.
+// Vision sees it for 10 s, then the camera is blind for 15 s: the bias learned while seeing
+// carries the estimate through; without the bias state the legs' over-read piles up. With
+// unbiased legs the state costs a little: what the window learns as bias is partly vision's
+// own velocity error.
+TEST(SlidingWindowEstimator, TheLegBiasLearnedWhileSeeingCarriesThroughABlindSpell) {
+  SyntheticConfig sc;
+  sc.duration = 30.0;
+  sc.blind_start = 10.0;
+  sc.blind_end = 25.0;
+  sc.leg_noise = 0.018;
+  sc.leg_sigma = 0.018;  // vio.leg_velocity_sigma
+  const SyntheticSequence seq(sc);
+  std::vector<LegVelocity> slipping = seq.legs();
+  for (LegVelocity& v : slipping) v.v_WB_B.x() += 0.03;
+  EstimatorConfig biased = ConfigFor(seq);
+  ASSERT_GT(biased.leg_bias_walk, 0.0);
+  EstimatorConfig unbiased = biased;
+  unbiased.leg_bias_walk = 0.0;
+  const ReplayResult with = Replay(seq, biased, false, &slipping);
+  const ReplayResult without = Replay(seq, unbiased, false, &slipping);
+  std::size_t blind_from = 0, first_after = 0;
+  while (with.stamp[blind_from] < sc.blind_start) ++blind_from;
+  while (with.stamp[first_after] < sc.blind_end) ++first_after;
+  const double err_with = with.position_error[first_after - 1];
+  const double err_without = without.position_error[first_after - 1];
+  const Vec3 learned = with.leg_bias[blind_from - 1];
+  const Vec3 held = with.leg_bias[first_after - 1];
+  std::printf("bias 0.03 m/s: learned (%.4f, %.4f, %.4f) m/s when the camera went blind, "
+              "%.4f at the end of it; error after 15 s blind %.3f m with the bias state, "
+              "%.3f m without\n",
+              learned.x(), learned.y(), learned.z(), held.x(), err_with, err_without);
+  EXPECT_NEAR(learned.x(), 0.03, 0.01);
+  EXPECT_LT(std::abs(learned.y()), 0.01);
+  EXPECT_NEAR(held.x(), learned.x(), 0.005);  // held while blind
+  EXPECT_LT(err_with, 0.5 * err_without);
+  EXPECT_GT(err_without, 0.3);  // 15 s at 0.03 m/s, less what the IMU holds
+  for (const Vec3& b : without.leg_bias) EXPECT_EQ(b.norm(), 0.0);
+
+  const ReplayResult honest_with = Replay(seq, biased);
+  const ReplayResult honest_without = Replay(seq, unbiased);
+  const double cost_with = honest_with.position_error[first_after - 1];
+  const double cost_without = honest_without.position_error[first_after - 1];
+  std::printf("unbiased legs: error after 15 s blind %.3f m with the bias state, %.3f without\n",
+              cost_with, cost_without);
+  EXPECT_LT(cost_with, 2.0 * cost_without + 0.02);
+  EXPECT_LT(honest_with.leg_bias[first_after - 1].norm(), 0.015);
 }
 
 TEST(SlidingWindowEstimator, BadInputGivesAStatusNotAThrow) {

@@ -34,6 +34,19 @@ struct EstimatorConfig {
   /// Welsch 1977), not fitted. The legs' error has heavy tails: a foot slipping in grass or on
   /// a block edge, which the stance and load checks do not see (docs/vio.md "Slip").
   double leg_huber = 1.345;
+  /// Random walk density of the legs' velocity bias b_L [m/s/sqrt(s)] (factors.h,
+  /// LegVelocityFactor); 0: no bias state (the legs unbiased). The bias is what slipping feet
+  /// add to the legs' reading; vision observes it, and through a blind spell it is held (the
+  /// walk runs only over frames that see). 0.002: the bias may move by the largest mean bias
+  /// measured on the calibration courses (0.005 m/s, blocks; scripts/measure-leg-sigma) in
+  /// about 6 s of seeing, 1.5 m at 0.25 m/s, shorter than one course segment. Chosen on the
+  /// synthetic sequence before the test courses were run: 5 s blind with unbiased legs cost
+  /// 0.058 m with no bias state, 0.076 / 0.094 / 0.119 m at a walk of 0.0005 / 0.002 / 0.005;
+  /// with legs 0.03 m/s over, 0.219 m with none, 0.087 / 0.091 / 0.116 m with it.
+  double leg_bias_walk = 0.002;
+  /// Prior std of the legs' initial bias [m/s]: the largest mean bias on the calibration
+  /// courses (0.005 m/s, blocks; flat 0.0001).
+  double init_leg_bias_sigma = 0.005;
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
@@ -67,6 +80,15 @@ struct EstimatorConfig {
     v.Field(
         "leg_huber", leg_huber,
         {"-", {0.0, 100.0}, "Huber threshold on the leg factor in stds (0: squared; Huber 1964)"});
+    v.Field("leg_bias_walk", leg_bias_walk,
+            {"m/s/sqrt(s)",
+             {0.0, 1.0},
+             "random walk of the legs' velocity bias while seeing (0: none; the calibration "
+             "courses' largest mean bias in 6 s, scripts/measure-leg-sigma)"});
+    v.Field("init_leg_bias_sigma", init_leg_bias_sigma,
+            {"m/s",
+             {1e-9, 1.0},
+             "initial leg bias std (the calibration courses' largest mean bias)"});
     v.Field("init_position_sigma", init_position_sigma,
             {"m", {1e-9, 10.0}, "initial position std"});
     v.Field("init_rotation_sigma", init_rotation_sigma,

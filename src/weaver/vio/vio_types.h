@@ -99,6 +99,10 @@ struct VioCounters {
   std::uint64_t stereo_ambiguous = 0;
   std::uint64_t stereo_no_round_trip = 0;
   std::uint64_t stereo_refine_failed = 0;
+  /// The estimator's legs' bias b_L (sliding_window_estimator.h) after each frame, summed over
+  /// frames, forward and lateral in B [m/s].
+  double leg_bias_forward_sum = 0.0;
+  double leg_bias_lateral_sum = 0.0;
   double frame_ms_sum = 0.0;  ///< wall time of ProcessFrame, summed [ms]
   double frame_ms_max = 0.0;  ///< its maximum [ms]
 };

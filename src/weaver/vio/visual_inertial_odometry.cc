@@ -139,6 +139,9 @@ EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
   }
   if (was_tracking && !tracking_) ++counters_.tracking_losses;
   if (!diverged_ && Finite(estimator_->latest())) state_ = estimator_->latest();
+  const Vec3 leg_bias = estimator_->leg_bias();
+  counters_.leg_bias_forward_sum += leg_bias.x();
+  counters_.leg_bias_lateral_sum += leg_bias.y();
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   counters_.frame_ms_sum += ms;
