@@ -143,14 +143,34 @@ ceres::CostFunction* ImuFactor::Create(const ImuPreintegration& pre) {
                                          kSpeedBiasSize>(new ImuFactor(pre));
 }
 
-ceres::CostFunction* LegVelocityFactor::Create(const Vec3& v_WI_I, double sigma) {
-  return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize,
-                                         kLegBiasSize>(new LegVelocityFactor(v_WI_I, sigma));
+VelocityShift VelocityShift::FromPreintegration(const ImuPreintegration& pre,
+                                              bool measurement_first) {
+  // Forster eq 33 over [t_a, t_b]: v_b = v_a + g dt + R_a dv, R_b = R_a dR.
+  VelocityShift s;
+  const Vec3 g_dt = kGravity_W * pre.dt();
+  if (measurement_first) {  // a = m, b = k: R_m^T v_m = dR R_k^T (v_k - g dt) - dv
+    s.A = pre.delta_R();
+    s.w = g_dt;
+    s.c = -pre.delta_v();
+  } else {  // a = k, b = m: R_m^T v_m = dR^T R_k^T (v_k + g dt) + dR^T dv
+    s.A = pre.delta_R().transpose();
+    s.w = -g_dt;
+    s.c = s.A * pre.delta_v();
+  }
+  return s;
 }
 
-ceres::CostFunction* LegVelocityFactor::CreateUnbiased(const Vec3& v_WI_I, double sigma) {
+ceres::CostFunction* LegVelocityFactor::Create(const Vec3& v_WI_I, double sigma,
+                                               const VelocityShift& shift) {
+  return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize,
+                                         kLegBiasSize>(
+      new LegVelocityFactor(v_WI_I, sigma, shift));
+}
+
+ceres::CostFunction* LegVelocityFactor::CreateUnbiased(const Vec3& v_WI_I, double sigma,
+                                                       const VelocityShift& shift) {
   return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize>(
-      new LegVelocityFactor(v_WI_I, sigma));
+      new LegVelocityFactor(v_WI_I, sigma, shift));
 }
 
 bool LegBiasWalkFactor::Evaluate(double const* const* parameters, double* residuals,

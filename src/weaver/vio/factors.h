@@ -112,22 +112,38 @@ struct ImuFactor {
   Eigen::Matrix<double, 15, 15> sqrt_info;  ///< upper-triangular L^T with L L^T = Sigma^-1
 };
 
-/// Leg-kinematics velocity factor on one keyframe: r = (R_WI^T v_WI + b_L - v_WI_I) / sigma,
-/// where v_WI_I = v_WB_B + omega_I x p_BI is the leg-kinematics velocity of B moved to the IMU
-/// point (I and B share axes) and b_L the legs' bias: the legs measure the body's velocity plus
-/// b_L plus white noise (the model of VILENS, Wisth et al., T-RO 2023). Blocks: pose,
-/// speed_bias, leg_bias (Create), or pose, speed_bias with b_L = 0 (CreateUnbiased).
-/// 3 residuals.
+/// The IMU between a keyframe at t_k and a measurement at t_m: the velocity of I at t_m in
+/// the axes of I at t_m is A R_WI,k^T (v_WI,k - w) + c (Forster eq 33 solved for the earlier
+/// or the later state). Identity at t_m = t_k.
+struct VelocityShift {
+  Mat3 A = Mat3::Identity();  ///< dR (t_m before t_k), dR^T (after) [-]
+  Vec3 w = Vec3::Zero();      ///< g dt (before), -g dt (after) [m/s]
+  Vec3 c = Vec3::Zero();      ///< -dv (before), dR^T dv (after) [m/s]
+  /// From the preintegration over [min(t_m, t_k), max(t_m, t_k)]; `measurement_first`:
+  /// t_m < t_k.
+  static VelocityShift FromPreintegration(const ImuPreintegration& pre, bool measurement_first);
+};
+
+/// Leg-kinematics velocity factor on one keyframe k for a measurement at t_m:
+/// r = (v_I(t_m) + b_L - v_WI_I) / sigma, with v_I(t_m) the keyframe's velocity carried to the
+/// measurement's instant by the IMU (VelocityShift; the legs are averaged over a period that
+/// ends before the frame, and the gait's velocity changes within it), v_WI_I = v_WB_B +
+/// omega_I x p_BI the leg-kinematics velocity of B moved to the IMU point (I and B share
+/// axes), and b_L the legs' bias: the legs measure the body's velocity plus b_L plus white
+/// noise (the model of VILENS, Wisth et al., T-RO 2023). Blocks: pose, speed_bias, leg_bias
+/// (Create), or pose, speed_bias with b_L = 0 (CreateUnbiased). 3 residuals.
 struct LegVelocityFactor {
-  /// `v_WI_I` [m/s] measured velocity of I expressed in I, `sigma` [m/s] per axis.
-  LegVelocityFactor(const Vec3& v_measured_I, double sigma)
-      : v_WI_I(v_measured_I), inv_sigma(1.0 / sigma) {}
+  /// `v_WI_I` [m/s] measured velocity of I expressed in I, `sigma` [m/s] per axis, `shift`
+  /// from the keyframe to the measurement.
+  LegVelocityFactor(const Vec3& v_measured_I, double sigma, const VelocityShift& shift = {})
+      : v_WI_I(v_measured_I), inv_sigma(1.0 / sigma), shift(shift) {}
   /// Templated residual with the legs' bias.
   template <class T>
   bool operator()(const T* pose, const T* sb, const T* leg_bias, T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q_WI(pose + 3);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> v_WI(sb);
-    const Eigen::Matrix<T, 3, 1> v_I = q_WI.conjugate() * v_WI;
+    const Eigen::Matrix<T, 3, 1> v_k = q_WI.conjugate() * (v_WI - shift.w.cast<T>());
+    const Eigen::Matrix<T, 3, 1> v_I = shift.A.cast<T>() * v_k + shift.c.cast<T>();
     for (int k = 0; k < 3; ++k) {
       residuals[k] = (v_I[k] + leg_bias[k] - T(v_WI_I[k])) * T(inv_sigma);
     }
@@ -140,12 +156,15 @@ struct LegVelocityFactor {
     return (*this)(pose, sb, zero, residuals);
   }
   /// The Ceres cost function over this functor, with the bias block.
-  static ceres::CostFunction* Create(const Vec3& v_WI_I, double sigma);
+  static ceres::CostFunction* Create(const Vec3& v_WI_I, double sigma,
+                                     const VelocityShift& shift = {});
   /// The Ceres cost function over this functor, without it.
-  static ceres::CostFunction* CreateUnbiased(const Vec3& v_WI_I, double sigma);
+  static ceres::CostFunction* CreateUnbiased(const Vec3& v_WI_I, double sigma,
+                                             const VelocityShift& shift = {});
 
-  Vec3 v_WI_I;       ///< [m/s]
-  double inv_sigma;  ///< [s/m]
+  Vec3 v_WI_I;          ///< [m/s]
+  double inv_sigma;     ///< [s/m]
+  VelocityShift shift;  ///< keyframe to measurement
 };
 
 /// Random walk of the legs' bias between keyframes i and j, dt apart:

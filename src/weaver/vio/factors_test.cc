@@ -187,6 +187,50 @@ TEST(LegVelocityFactor, TheBiasIsWhatTheLegsAddInImuAxes) {
   EXPECT_LT(TangentJacobianError(*cost, {pose, sb, bias}), kJacobianTol);
 }
 
+// A keyframe 60 ms after the legs' instant, or 60 ms before it: the IMU carries the
+// keyframe's velocity to that instant (Forster eq 33 read both ways), so the factor is zero at
+// the true states whichever comes first.
+TEST(LegVelocityFactor, CarriesTheKeyframesVelocityToTheLegsInstant) {
+  ImuPreintegration pre(ImuNoise{}, Vec3::Zero(), Vec3::Zero());
+  for (int k = 0; k < 12; ++k) {  // 12 x 5 ms, turning and accelerating
+    pre.Integrate(Vec3(0.2, -0.4, 0.9 + 0.05 * k), Vec3(1.5 - 0.2 * k, 0.6, kGravity + 0.8), 0.005);
+  }
+  ImuState a;
+  a.R_WI = ExpSO3(Vec3(0.1, -0.2, 0.7));
+  a.v_WI = Vec3(0.25, -0.05, 0.02);
+  const ImuState b = pre.Predict(a);
+  const Vec3 v_a_I = a.R_WI.transpose() * a.v_WI;
+  const Vec3 v_b_I = b.R_WI.transpose() * b.v_WI;
+  ASSERT_GT((v_b_I - v_a_I).norm(), 0.05);  // the shift matters
+  const auto pose_of = [](const ImuState& s) {
+    const Eigen::Quaterniond q(s.R_WI);
+    return std::vector<double>{0.0, 0.0, 0.0, q.x(), q.y(), q.z(), q.w()};
+  };
+  const auto sb_of = [](const ImuState& s) {
+    return std::vector<double>{s.v_WI.x(), s.v_WI.y(), s.v_WI.z(), 0, 0, 0, 0, 0, 0};
+  };
+  // Legs at a, keyframe at b; then keyframe at a, legs at b.
+  const struct {
+    const ImuState& keyframe;
+    Vec3 legs;
+    bool legs_first;
+  } cases[] = {{b, v_a_I, true}, {a, v_b_I, false}};
+  for (const auto& c : cases) {
+    std::unique_ptr<ceres::CostFunction> cost(LegVelocityFactor::CreateUnbiased(
+        c.legs, 0.01, VelocityShift::FromPreintegration(pre, c.legs_first)));
+    const std::vector<double> pose = pose_of(c.keyframe), sb = sb_of(c.keyframe);
+    const double* params[2] = {pose.data(), sb.data()};
+    double r[3];
+    ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
+    for (double v : r) EXPECT_NEAR(v, 0.0, 1e-9);
+    EXPECT_LT(TangentJacobianError(*cost, {pose, sb}), kJacobianTol);
+    // Without the shift the same states leave the difference.
+    std::unique_ptr<ceres::CostFunction> unshifted(LegVelocityFactor::CreateUnbiased(c.legs, 0.01));
+    ASSERT_TRUE(unshifted->Evaluate(params, r, nullptr));
+    EXPECT_GT(0.01 * Eigen::Map<Vec3>(r).norm(), 0.05);
+  }
+}
+
 TEST(LegBiasWalkFactor, WhitenedByTheWalkOverTheInterval) {
   const LegBiasWalkFactor f(0.01, 0.25);  // std of the step: 0.01 * 0.5 = 0.005 m/s
   const std::vector<double> b0 = {0.01, -0.02, 0.0};

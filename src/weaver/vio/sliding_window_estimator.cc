@@ -197,8 +197,15 @@ void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
   const Vec3 bg(kf.speed_bias[3], kf.speed_bias[4], kf.speed_bias[5]);
   const Vec3 omega = GyroAt(best->stamp) - bg;
   const Vec3 v_WI_I = best->v_WB_B + omega.cross(p_BI_);
-  kf.leg.reset(leg_bias_on() ? LegVelocityFactor::Create(v_WI_I, best->sigma)
-                             : LegVelocityFactor::CreateUnbiased(v_WI_I, best->sigma));
+  // The IMU from the keyframe to the legs' instant, at the keyframe's predicted biases (their
+  // later correction over these tens of milliseconds is neglected).
+  const Vec3 ba(kf.speed_bias[6], kf.speed_bias[7], kf.speed_bias[8]);
+  ImuPreintegration pre(config_.imu, bg, ba);
+  const bool legs_first = best->stamp < kf.stamp;
+  IntegrateImu(std::min(best->stamp, kf.stamp), std::max(best->stamp, kf.stamp), &pre);
+  const VelocityShift shift = VelocityShift::FromPreintegration(pre, legs_first);
+  kf.leg.reset(leg_bias_on() ? LegVelocityFactor::Create(v_WI_I, best->sigma, shift)
+                             : LegVelocityFactor::CreateUnbiased(v_WI_I, best->sigma, shift));
 }
 
 // The legs' bias walks with the time vision sees it. Blind, nothing observes it apart from the
