@@ -254,6 +254,8 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     leg_huber: 1.345                      # Huber threshold on the leg factor in stds (0: squared; Huber 1964)
     leg_bias_walk: 0.002                  # [m/s/sqrt(s)] random walk of the legs' velocity bias while seeing (0: none; the calibration courses' largest mean bias in 6 s, scripts/measure-leg-sigma)
     init_leg_bias_sigma: 0.005            # [m/s] initial leg bias std (the calibration courses' largest mean bias)
+    accel_range: 49.05                    # [m/s^2] accelerometer full scale (3DM-GX3-25: 5 g)
+    gyro_range: 5.23598775598             # [rad/s] gyro full scale (3DM-GX3-25: 300 deg/s)
     init_position_sigma: 0.001            # [m] initial position std
     init_rotation_sigma: 0.001            # [rad] initial attitude std
     init_velocity_sigma: 0.05             # [m/s] initial velocity std

@@ -201,9 +201,14 @@ void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
   // later correction over these tens of milliseconds is neglected).
   const Vec3 ba(kf.speed_bias[6], kf.speed_bias[7], kf.speed_bias[8]);
   ImuPreintegration pre(config_.imu, bg, ba);
-  const bool legs_first = best->stamp < kf.stamp;
-  IntegrateImu(std::min(best->stamp, kf.stamp), std::max(best->stamp, kf.stamp), &pre);
-  const VelocityShift shift = VelocityShift::FromPreintegration(pre, legs_first);
+  const double t0 = std::min(best->stamp, kf.stamp), t1 = std::max(best->stamp, kf.stamp);
+  VelocityShift shift;  // identity: compared at the keyframe's instant
+  if (SaturatedBetween(t0, t1)) {
+    ++counters_.legs_unshifted;
+  } else {
+    IntegrateImu(t0, t1, &pre);
+    shift = VelocityShift::FromPreintegration(pre, best->stamp < kf.stamp);
+  }
   kf.leg.reset(leg_bias_on() ? LegVelocityFactor::Create(v_WI_I, best->sigma, shift)
                              : LegVelocityFactor::CreateUnbiased(v_WI_I, best->sigma, shift));
 }
@@ -526,6 +531,22 @@ void SlidingWindowEstimator::IntegrateImu(double t0, double t1, ImuPreintegratio
     const double b = std::min(hi, t1);
     if (b > a) pre->Integrate(imu_[k].omega_I, imu_[k].f_I, b - a);
   }
+}
+
+// Whether a sample that holds somewhere in [t0, t1] (IntegrateImu's rule) is at full scale.
+bool SlidingWindowEstimator::SaturatedBetween(double t0, double t1) const {
+  constexpr double kFullScale = 0.999;  // the device rounds to float32 at its range
+  const std::size_t n = imu_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool before = k + 1 < n && imu_[k + 1].stamp <= t0;
+    if (before) continue;
+    if (k > 0 && imu_[k].stamp >= t1) break;
+    if (imu_[k].f_I.cwiseAbs().maxCoeff() >= kFullScale * config_.accel_range ||
+        imu_[k].omega_I.cwiseAbs().maxCoeff() >= kFullScale * config_.gyro_range) {
+      return true;
+    }
+  }
+  return false;
 }
 
 Vec3 SlidingWindowEstimator::GyroAt(double t) const {

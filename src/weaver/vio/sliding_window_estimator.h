@@ -61,6 +61,8 @@ struct EstimatorCounters {
   std::int64_t rejected_imu = 0;          ///< IMU samples rejected (non-finite, stamp order)
   std::int64_t rejected_legs = 0;         ///< leg velocities rejected (non-finite, sigma <= 0)
   std::int64_t leg_factors = 0;           ///< keyframes that got a leg velocity factor
+  std::int64_t legs_unshifted = 0;        ///< of those, compared at the keyframe's instant
+                                          ///< (a saturated IMU sample between the two)
   std::int64_t outlier_observations = 0;  ///< observations dropped after a solve
   std::int64_t marginalisations = 0;      ///< keyframes marginalised
   std::int64_t diverged = 0;              ///< divergences declared
@@ -157,6 +159,7 @@ class SlidingWindowEstimator {
   bool LandmarkActive(const Landmark& lm) const;
   void IntegrateImu(double t0, double t1, ImuPreintegration* pre) const;
   Vec3 GyroAt(double t) const;
+  bool SaturatedBetween(double t0, double t1) const;
   ImuState StateOf(const Keyframe& kf) const;
   NavState ToNavState(const ImuState& s, const Vec3& omega_I, double stamp) const;
 

@@ -285,6 +285,38 @@ TEST(SlidingWindowEstimator, TheLegBiasLearnedWhileSeeingCarriesThroughABlindSpe
   EXPECT_LT(honest_with.leg_bias[first_after - 1].norm(), 0.015);
 }
 
+// A foot impact that saturates the accelerometer between the legs' instant and a keyframe:
+// that leg factor is compared at the keyframe's instant, not carried across the sample.
+TEST(SlidingWindowEstimator, NoVelocityShiftAcrossASaturatedImuSample) {
+  SyntheticConfig sc;
+  sc.duration = 2.0;
+  const SyntheticSequence seq(sc);
+  const EstimatorConfig config = ConfigFor(seq);
+  const double frame_stamp = seq.frames()[5].stamp;
+  std::vector<ImuMeasurement> imu = seq.imu();
+  for (ImuMeasurement& m : imu) {
+    if (m.stamp > frame_stamp - 0.03 && m.stamp < frame_stamp - 0.02) m.f_I.z() = config.accel_range;
+  }
+  for (const bool saturate : {false, true}) {
+    SlidingWindowEstimator est(seq.rig(), config);
+    est.Initialize(seq.TrueState(0.0));
+    std::size_t i_imu = 0;
+    for (const FrameFeatures& frame : seq.frames()) {
+      if (frame.stamp > frame_stamp + 1e-9) break;
+      const auto& samples = saturate ? imu : seq.imu();
+      while (i_imu < samples.size() && samples[i_imu].stamp <= frame.stamp) est.AddImu(samples[i_imu++]);
+      LegVelocity legs;  // the legs' average 50 ms before the frame, as the controller feeds it
+      legs.stamp = frame.stamp - 0.05;
+      legs.v_WB_B = seq.TrueState(legs.stamp).q_WB.conjugate() * seq.TrueState(legs.stamp).v_WB;
+      legs.sigma = 0.018;
+      est.AddLegVelocity(legs);
+      EXPECT_NE(est.AddFrame(frame), EstimatorStatus::kRejected);
+    }
+    EXPECT_EQ(est.counters().leg_factors, 6);
+    EXPECT_EQ(est.counters().legs_unshifted, saturate ? 1 : 0);
+  }
+}
+
 TEST(SlidingWindowEstimator, BadInputGivesAStatusNotAThrow) {
   SyntheticConfig sc;
   sc.duration = 2.0;

@@ -47,6 +47,11 @@ struct EstimatorConfig {
   /// Prior std of the legs' initial bias [m/s]: the largest mean bias on the calibration
   /// courses (0.005 m/s, blocks; flat 0.0001).
   double init_leg_bias_sigma = 0.005;
+  /// The IMU's full scale (3DM-GX3-25 data sheet: +-5 g, +-300 deg/s) [m/s^2], [rad/s]. A
+  /// sample at it is saturated: the IMU is not used to carry a keyframe's velocity to the
+  /// legs' instant across it (the walking robot's foot impacts reach 5 g in the 10 ms average).
+  double accel_range = 5.0 * kGravity;
+  double gyro_range = DegToRad(300.0);
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
@@ -89,6 +94,10 @@ struct EstimatorConfig {
             {"m/s",
              {1e-9, 1.0},
              "initial leg bias std (the calibration courses' largest mean bias)"});
+    v.Field("accel_range", accel_range,
+            {"m/s^2", {1.0, 1000.0}, "accelerometer full scale (3DM-GX3-25: 5 g)"});
+    v.Field("gyro_range", gyro_range,
+            {"rad/s", {0.1, 100.0}, "gyro full scale (3DM-GX3-25: 300 deg/s)"});
     v.Field("init_position_sigma", init_position_sigma,
             {"m", {1e-9, 10.0}, "initial position std"});
     v.Field("init_rotation_sigma", init_rotation_sigma,
