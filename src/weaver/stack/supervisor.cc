@@ -8,7 +8,8 @@ namespace {
 
 // Full scale of the 3DM-GX3-25's gyro (LORD MicroStrain datasheet): +-300 deg/s. A healthy
 // sensor saturates there, so a rate beyond it is a fault. The accelerometer is not checked:
-// the controller does not read it (and the simulated one does not saturate at its 5 g).
+// the controller does not read it. (The simulated one does reach its 5 g in foot impacts on
+// rough ground, testbed C; the odometry knows: vio.estimator.accel_range.)
 constexpr double kGyroRange = 300.0 * M_PI / 180.0;  // [rad/s]
 
 constexpr std::uint8_t kErrorFlags = kServoOverload | kServoOverheat | kServoVoltage;
