@@ -135,8 +135,8 @@ struct VelocityShift {
 struct LegVelocityFactor {
   /// `v_WI_I` [m/s] measured velocity of I expressed in I, `sigma` [m/s] per axis, `shift`
   /// from the keyframe to the measurement.
-  LegVelocityFactor(const Vec3& v_measured_I, double sigma, const VelocityShift& shift = {})
-      : v_WI_I(v_measured_I), inv_sigma(1.0 / sigma), shift(shift) {}
+  LegVelocityFactor(const Vec3& v_measured_I, double sigma, const VelocityShift& to_legs = {})
+      : v_WI_I(v_measured_I), inv_sigma(1.0 / sigma), shift(to_legs) {}
   /// Templated residual with the legs' bias.
   template <class T>
   bool operator()(const T* pose, const T* sb, const T* leg_bias, T* residuals) const {
