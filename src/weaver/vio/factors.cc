@@ -144,7 +144,7 @@ ceres::CostFunction* ImuFactor::Create(const ImuPreintegration& pre) {
 }
 
 VelocityShift VelocityShift::FromPreintegration(const ImuPreintegration& pre,
-                                              bool measurement_first) {
+                                                bool measurement_first) {
   // Forster eq 33 over [t_a, t_b]: v_b = v_a + g dt + R_a dv, R_b = R_a dR.
   VelocityShift s;
   const Vec3 g_dt = kGravity_W * pre.dt();
@@ -163,8 +163,7 @@ VelocityShift VelocityShift::FromPreintegration(const ImuPreintegration& pre,
 ceres::CostFunction* LegVelocityFactor::Create(const Vec3& v_WI_I, double sigma,
                                                const VelocityShift& shift) {
   return new ceres::AutoDiffCostFunction<LegVelocityFactor, 3, kPoseSize, kSpeedBiasSize,
-                                         kLegBiasSize>(
-      new LegVelocityFactor(v_WI_I, sigma, shift));
+                                         kLegBiasSize>(new LegVelocityFactor(v_WI_I, sigma, shift));
 }
 
 ceres::CostFunction* LegVelocityFactor::CreateUnbiased(const Vec3& v_WI_I, double sigma,

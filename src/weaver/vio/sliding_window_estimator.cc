@@ -303,6 +303,12 @@ double* SlidingWindowEstimator::LegBiasCopy(std::size_t k) {
   return SpeedBiasCopy(k) + kSpeedBiasSize;
 }
 
+std::vector<double*> SlidingWindowEstimator::LegFactorBlocks(double* pose, double* speed_bias,
+                                                             double* leg_bias) const {
+  if (leg_bias_on()) return {pose, speed_bias, leg_bias};
+  return {pose, speed_bias};
+}
+
 // Ceres orders the blocks of an elimination group by their addresses, and the keyframes (deque)
 // and landmarks (hash-map nodes) lie wherever the heap put them. The solve therefore works on
 // copies in one contiguous array, keyframes first, then the landmarks in the map's order: the
@@ -328,11 +334,9 @@ void SlidingWindowEstimator::AddKeyframeBlocks(ceres::Problem* problem,
         problem->AddResidualBlock(kf.leg_walk.get(), nullptr, LegBiasCopy(k - 1), LegBiasCopy(k));
       }
     }
-    if (kf.leg && leg_bias_on()) {
-      problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(), PoseCopy(k), SpeedBiasCopy(k),
-                                LegBiasCopy(k));
-    } else if (kf.leg) {
-      problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(), PoseCopy(k), SpeedBiasCopy(k));
+    if (kf.leg) {
+      problem->AddResidualBlock(kf.leg.get(), leg_huber_.get(),
+                                LegFactorBlocks(PoseCopy(k), SpeedBiasCopy(k), LegBiasCopy(k)));
     }
   }
   if (prior_.factor) {
@@ -461,12 +465,9 @@ void SlidingWindowEstimator::MarginalizeOldest() {
         m.AddFactor({next.leg_walk.get(), nullptr, {old.leg_bias.data(), next.leg_bias.data()}});
       }
     }
-    if (old.leg && leg_bias_on()) {
-      m.AddFactor({old.leg.get(),
-                   leg_huber_.get(),
-                   {old.pose.data(), old.speed_bias.data(), old.leg_bias.data()}});
-    } else if (old.leg) {
-      m.AddFactor({old.leg.get(), leg_huber_.get(), {old.pose.data(), old.speed_bias.data()}});
+    if (old.leg) {
+      m.AddFactor({old.leg.get(), leg_huber_.get(),
+                   LegFactorBlocks(old.pose.data(), old.speed_bias.data(), old.leg_bias.data())});
     }
     // Landmarks first seen in the oldest keyframe go with it, with all their observations.
     for (auto& [id, lm] : landmarks_) {

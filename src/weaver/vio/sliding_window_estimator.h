@@ -146,6 +146,8 @@ class SlidingWindowEstimator {
   double* SpeedBiasCopy(std::size_t k);  // keyframe k's speed and biases in solve_params_
   double* LegBiasCopy(std::size_t k);    // keyframe k's leg bias in solve_params_
   bool leg_bias_on() const { return config_.leg_bias_walk > 0.0; }
+  // The leg factor's blocks (the bias block only with the bias state).
+  std::vector<double*> LegFactorBlocks(double* pose, double* speed_bias, double* leg_bias) const;
   void AddKeyframeBlocks(ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering);
   std::vector<std::pair<Landmark*, double*>> AddLandmarkBlocks(
       ceres::Problem* problem, ceres::ParameterBlockOrdering* ordering, int* num_observations);

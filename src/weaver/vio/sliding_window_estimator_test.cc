@@ -24,7 +24,7 @@ struct ReplayResult {
   std::vector<double> position_error;  // |p_WB - true| [m]
   std::vector<double> yaw_error;       // [rad]
   std::vector<EstimatorStatus> status;
-  std::vector<Vec3> leg_bias;          // the legs' bias estimate after each frame [m/s]
+  std::vector<Vec3> leg_bias;  // the legs' bias estimate after each frame [m/s]
   Vec3 final_gyro_bias = Vec3::Zero();
   int max_keyframes = 0;
   double distance = 0.0;                   // true path length [m]
@@ -98,6 +98,12 @@ EstimatorConfig ConfigFor(const SyntheticSequence& seq) {
   // Iterations, not wall time, bound the solve: results must not depend on machine load.
   config.max_solve_time = 1.0;
   return config;
+}
+
+// Index of the first frame of the replay stamped at or after t (its size if none).
+std::size_t FirstFrameFrom(const ReplayResult& r, double t) {
+  return static_cast<std::size_t>(std::lower_bound(r.stamp.begin(), r.stamp.end(), t) -
+                                  r.stamp.begin());
 }
 
 double MaxOf(const std::vector<double>& v, std::size_t from, std::size_t to) {
@@ -182,9 +188,8 @@ TEST(SlidingWindowEstimator, SurvivesFiveSecondsBlind) {
   const SyntheticSequence seq(sc);
   const ReplayResult r = Replay(seq, ConfigFor(seq));
   Print("blind", r);
-  std::size_t first_blind = 0, first_after = 0;
-  while (r.stamp[first_blind] < sc.blind_start) ++first_blind;
-  while (r.stamp[first_after] < sc.blind_end) ++first_after;
+  const std::size_t first_blind = FirstFrameFrom(r, sc.blind_start);
+  const std::size_t first_after = FirstFrameFrom(r, sc.blind_end);
   for (std::size_t k = first_blind; k < first_after; ++k) {
     EXPECT_EQ(r.status[k], EstimatorStatus::kVisionLost) << "t = " << r.stamp[k];
   }
@@ -226,8 +231,7 @@ TEST(SlidingWindowEstimator, TheHuberLossOnTheLegsLimitsASlipWhileBlind) {
   squared.leg_huber = 0.0;
   const ReplayResult with = Replay(seq, robust, false, &slipping);
   const ReplayResult without = Replay(seq, squared, false, &slipping);
-  std::size_t first_after = 0;
-  while (with.stamp[first_after] < sc.blind_end) ++first_after;
+  const std::size_t first_after = FirstFrameFrom(with, sc.blind_end);
   const double err_with = with.position_error[first_after - 1];
   const double err_without = without.position_error[first_after - 1];
   std::printf("slip while blind: error at the end of it %.3f m with Huber, %.3f m without\n",
@@ -257,17 +261,17 @@ TEST(SlidingWindowEstimator, TheLegBiasLearnedWhileSeeingCarriesThroughABlindSpe
   unbiased.leg_bias_walk = 0.0;
   const ReplayResult with = Replay(seq, biased, false, &slipping);
   const ReplayResult without = Replay(seq, unbiased, false, &slipping);
-  std::size_t blind_from = 0, first_after = 0;
-  while (with.stamp[blind_from] < sc.blind_start) ++blind_from;
-  while (with.stamp[first_after] < sc.blind_end) ++first_after;
+  const std::size_t blind_from = FirstFrameFrom(with, sc.blind_start);
+  const std::size_t first_after = FirstFrameFrom(with, sc.blind_end);
   const double err_with = with.position_error[first_after - 1];
   const double err_without = without.position_error[first_after - 1];
   const Vec3 learned = with.leg_bias[blind_from - 1];
   const Vec3 held = with.leg_bias[first_after - 1];
-  std::printf("bias 0.03 m/s: learned (%.4f, %.4f, %.4f) m/s when the camera went blind, "
-              "%.4f at the end of it; error after 15 s blind %.3f m with the bias state, "
-              "%.3f m without\n",
-              learned.x(), learned.y(), learned.z(), held.x(), err_with, err_without);
+  std::printf(
+      "bias 0.03 m/s: learned (%.4f, %.4f, %.4f) m/s when the camera went blind, "
+      "%.4f at the end of it; error after 15 s blind %.3f m with the bias state, "
+      "%.3f m without\n",
+      learned.x(), learned.y(), learned.z(), held.x(), err_with, err_without);
   EXPECT_NEAR(learned.x(), 0.03, 0.01);
   EXPECT_LT(std::abs(learned.y()), 0.01);
   EXPECT_NEAR(held.x(), learned.x(), 0.005);  // held while blind
@@ -295,7 +299,8 @@ TEST(SlidingWindowEstimator, NoVelocityShiftAcrossASaturatedImuSample) {
   const double frame_stamp = seq.frames()[5].stamp;
   std::vector<ImuMeasurement> imu = seq.imu();
   for (ImuMeasurement& m : imu) {
-    if (m.stamp > frame_stamp - 0.03 && m.stamp < frame_stamp - 0.02) m.f_I.z() = config.accel_range;
+    if (m.stamp > frame_stamp - 0.03 && m.stamp < frame_stamp - 0.02)
+      m.f_I.z() = config.accel_range;
   }
   for (const bool saturate : {false, true}) {
     SlidingWindowEstimator est(seq.rig(), config);
@@ -304,7 +309,8 @@ TEST(SlidingWindowEstimator, NoVelocityShiftAcrossASaturatedImuSample) {
     for (const FrameFeatures& frame : seq.frames()) {
       if (frame.stamp > frame_stamp + 1e-9) break;
       const auto& samples = saturate ? imu : seq.imu();
-      while (i_imu < samples.size() && samples[i_imu].stamp <= frame.stamp) est.AddImu(samples[i_imu++]);
+      while (i_imu < samples.size() && samples[i_imu].stamp <= frame.stamp)
+        est.AddImu(samples[i_imu++]);
       LegVelocity legs;  // the legs' average 50 ms before the frame, as the controller feeds it
       legs.stamp = frame.stamp - 0.05;
       legs.v_WB_B = seq.TrueState(legs.stamp).q_WB.conjugate() * seq.TrueState(legs.stamp).v_WB;

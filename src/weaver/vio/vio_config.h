@@ -90,10 +90,9 @@ struct EstimatorConfig {
              {0.0, 1.0},
              "random walk of the legs' velocity bias while seeing (0: none; the calibration "
              "courses' largest mean bias in 6 s, scripts/measure-leg-sigma)"});
-    v.Field("init_leg_bias_sigma", init_leg_bias_sigma,
-            {"m/s",
-             {1e-9, 1.0},
-             "initial leg bias std (the calibration courses' largest mean bias)"});
+    v.Field(
+        "init_leg_bias_sigma", init_leg_bias_sigma,
+        {"m/s", {1e-9, 1.0}, "initial leg bias std (the calibration courses' largest mean bias)"});
     v.Field("accel_range", accel_range,
             {"m/s^2", {1.0, 1000.0}, "accelerometer full scale (3DM-GX3-25: 5 g)"});
     v.Field("gyro_range", gyro_range,
