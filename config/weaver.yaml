@@ -261,6 +261,8 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     init_velocity_sigma: 0.05             # [m/s] initial velocity std
     init_gyro_bias_sigma: 0.01            # [rad/s] initial gyro bias std
     init_accel_bias_sigma: 0.1            # [m/s^2] initial accel bias std
+    leg_disagreement: 0.16                # [m/s] window vs legs velocity difference that counts as disagreement (0: no check; chi-square 99.9 % at the calibration courses' worst leg RMS)
+    leg_disagreement_time: 2.0            # [s] disagreeing this long: diverged (one stride at 0.6 Hz)
     max_speed: 5.0                        # [m/s] speed that declares divergence
     max_gyro_bias: 0.2                    # [rad/s] gyro bias divergence bound
     max_accel_bias: 2.0                   # [m/s^2] accel bias divergence bound
@@ -275,6 +277,7 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
   blind_after: 1.0                        # [s] no tracking frame this long: blind (chosen)
   correction_time: 0.5                    # [s] time constant of a fix gliding into the pose (chosen)
   correct_when_blind: true                # frames with too few features correct the pose (chosen)
+  restart_interval: 10.0                  # [s] a divergence restarts the window unless within this long of its last start (0: never; chosen)
 
 sim:  # MuJoCo simulation of the robot, sensors and power
   physics:  # MuJoCo settings

@@ -144,18 +144,21 @@ json PhysicsStats(const std::vector<RunRecord>& runs, const std::string& mode,
 /// Per-segment statistics of one mode's finished runs, keyed by segment name.
 using ModeSegmentStats = std::map<std::string, SegmentStats>;
 
-/// Adds how many runs of `mode` were attempted, fell and failed to `set`.
+/// Adds how many runs of `mode` were attempted, fell, failed and stopped short of the goal
+/// by their estimate to `set`.
 void AddRunCounts(const std::vector<RunRecord>& runs, const std::string& mode, json& set) {
-  int attempted = 0, fell = 0, failed = 0;
+  int attempted = 0, fell = 0, failed = 0, short_of_goal = 0;
   for (const auto& r : runs) {
     if (r.mode != mode) continue;
     ++attempted;
     if (!r.summary || r.summary->outcome == RunOutcome::kFailed) ++failed;
     if (r.summary && r.summary->fell()) ++fell;
+    if (r.summary && r.summary->outcome == RunOutcome::kShortOfGoal) ++short_of_goal;
   }
   set["attempted"] = attempted;
   set["fell"] = fell;
   set["failed"] = failed;
+  set["short_of_goal"] = short_of_goal;
 }
 
 /// How often the aligned foot orientation was out of reach on a stance leg, over all runs.

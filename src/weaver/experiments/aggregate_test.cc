@@ -46,21 +46,24 @@ TEST(AggregateTest, ReductionsAgainstBaselineFollowEquation24) {
   EXPECT_FALSE(j["reductions"].contains("non-adaptive"));
 }
 
-TEST(AggregateTest, FailedAndFallenRunsAreListedButNotAveraged) {
+TEST(AggregateTest, FailedFallenAndShortRunsAreListedButNotAveraged) {
   std::vector<RunRecord> runs = {
       {"combined", 1, "d1", MakeRun("combined", 1, 40.0, 0.002), ""},
       {"combined", 2, "d2", MakeRun("combined", 2, 90.0, 0.02, RunOutcome::kFell), ""},
       {"combined", 3, "d3", std::nullopt, "run crashed (signal 11)"},
+      {"combined", 4, "d4", MakeRun("combined", 4, 70.0, 0.002, RunOutcome::kShortOfGoal), ""},
   };
   const auto j =
-      nlohmann::json::parse(AggregateExperiment("grass", 3, "exteroceptive", {"combined"}, runs));
+      nlohmann::json::parse(AggregateExperiment("grass", 4, "exteroceptive", {"combined"}, runs));
   EXPECT_DOUBLE_EQ(j["sets"]["combined"]["cot_mean"].get<double>(), 40.0);
   EXPECT_EQ(j["sets"]["combined"]["finished"].get<int>(), 1);
   EXPECT_EQ(j["sets"]["combined"]["fell"].get<int>(), 1);
   EXPECT_EQ(j["sets"]["combined"]["failed"].get<int>(), 1);
-  ASSERT_EQ(j["run_list"].size(), 3u);
+  EXPECT_EQ(j["sets"]["combined"]["short_of_goal"].get<int>(), 1);
+  ASSERT_EQ(j["run_list"].size(), 4u);
   EXPECT_EQ(j["run_list"][2]["outcome"], "failed");
   EXPECT_EQ(j["run_list"][2]["message"], "run crashed (signal 11)");
+  EXPECT_EQ(j["run_list"][3]["outcome"], "short_of_goal");
 }
 
 TEST(AggregateTest, SummaryJsonRoundTrip) {

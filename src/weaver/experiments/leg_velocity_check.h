@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 
 #include "weaver/common/types.h"
 #include "weaver/vio/vio_types.h"
@@ -20,8 +21,15 @@ struct LegVelocityFigures {
   Vec3 rms = Vec3::Zero();     ///< RMS error per body axis [m/s]
   double truth_forward = 0.0;  ///< mean true forward velocity over the compared intervals
   double legs_forward = 0.0;   ///< mean forward velocity the legs gave [m/s]
-  /// legs_forward / truth_forward (0 when the truth did not move forward) [-].
-  double forward_ratio() const { return truth_forward > 1e-6 ? legs_forward / truth_forward : 0.0; }
+  /// legs_forward / truth_forward [-]; NaN (null in summary.json, left out of the means) when
+  /// the truth did not move forward, as in a run stalled for minutes, rocking in place.
+  double forward_ratio() const {
+    return truth_forward > kMovedForward ? legs_forward / truth_forward
+                                         : std::numeric_limits<double>::quiet_NaN();
+  }
+  /// The least mean forward speed that makes the ratio meaningful [m/s]: about a tenth of
+  /// the slowest set's mean speed (the testbed's non-adaptive set, 0.106 m/s).
+  static constexpr double kMovedForward = 0.01;
 };
 
 /// Fed every tick with the true pose and the feed's last leg velocity.

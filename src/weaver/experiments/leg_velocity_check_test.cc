@@ -60,7 +60,7 @@ TEST(LegVelocityCheckTest, AVelocityWhoseIntervalIsOutOfTheHistoryIsNotCompared)
   check.Tick(0.0, TruthAt(0.0), last, 1);
   check.Tick(0.01, TruthAt(0.01), last, 1);
   EXPECT_EQ(check.figures().checked, 0u);
-  EXPECT_DOUBLE_EQ(check.figures().forward_ratio(), 0.0);
+  EXPECT_TRUE(std::isnan(check.figures().forward_ratio()));
 }
 
 }  // namespace

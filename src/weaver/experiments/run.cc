@@ -155,13 +155,21 @@ std::string Fixed(double x) {
   return buf;
 }
 
+// `goal_W`: the path's last waypoint. The simulator's pose judges a finish the controller
+// declared on its own estimate.
 void SetOutcome(const LoopResult& loop, const sim::SimulatedRobot& robot,
                 const stack::Controller& controller, const sim::Terrain& terrain,
-                RunSummary* summary) {
+                const Vec2& goal_W, double acceptance_radius, RunSummary* summary) {
   const sim::World& world = robot.world();
   summary->outcome = RunOutcome::kTimeout;
   summary->message = "time limit reached";
-  if (loop.end == LoopEnd::kFinished) {
+  const double off_goal = (world.X_WB().translation().head<2>() - goal_W).norm();
+  if (loop.end == LoopEnd::kFinished && off_goal > acceptance_radius) {
+    summary->outcome = RunOutcome::kShortOfGoal;
+    summary->message = "reached the last waypoint by its estimate, but the body is " +
+                       Fixed(off_goal) + " m from it in truth (circle of acceptance " +
+                       Fixed(acceptance_radius) + " m): the odometry's error";
+  } else if (loop.end == LoopEnd::kFinished) {
     summary->outcome = RunOutcome::kFinished;
     summary->message = "reached the last waypoint";
   } else if (loop.end == LoopEnd::kStopped && robot.last_step() == sim::StepStatus::kDiverged) {
@@ -559,7 +567,8 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
                                 model.camera_intrinsics().height, 3,
                                 static_cast<std::uint64_t>(request.seed) + 0x5eedULL);
   // Soak (issue 14 item 7): --laps walks the course there and back (1: once).
-  controller.SetPath(navigation::LapWaypoints(terrain.waypoints, request.laps));
+  const std::vector<Vec2> path = navigation::LapWaypoints(terrain.waypoints, request.laps);
+  controller.SetPath(path);
   AddFaultAndLapLabels(!faults.specs.empty(), request.laps, &summary);
   controller.SetInitialPose(StartPose(robot.world()));
 
@@ -574,7 +583,8 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   EndLoop(run, &log);
 
   // The summary, then the output files.
-  SetOutcome(loop, robot, controller, terrain, &summary);
+  SetOutcome(loop, robot, controller, terrain, path.back(),
+             config.stack.path_follower.acceptance_radius, &summary);
   Summarise(robot, controller, log.recorder, log.x_start, &summary);
   AddLegVelocityCheck(log.leg_check.figures(), &summary.odometry.front_end);
   AddPhysics(log.diagnostics, log.power_terms, &summary);

@@ -22,6 +22,8 @@ const char* OutcomeName(RunOutcome outcome) {
       return "stopped";
     case RunOutcome::kInterrupted:
       return "interrupted";
+    case RunOutcome::kShortOfGoal:
+      return "short_of_goal";
   }
   return "failed";
 }
@@ -314,8 +316,9 @@ void ReadIdentity(const json& j, RunSummary* s) {
     s->terrain_from_run_seed = j["terrain"].value("drawn_by", "") == "run seed";
   }
   const std::string outcome = j.value("outcome", "failed");
-  for (RunOutcome o : {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout,
-                       RunOutcome::kFailed, RunOutcome::kStopped, RunOutcome::kInterrupted}) {
+  for (RunOutcome o :
+       {RunOutcome::kFinished, RunOutcome::kFell, RunOutcome::kTimeout, RunOutcome::kFailed,
+        RunOutcome::kStopped, RunOutcome::kInterrupted, RunOutcome::kShortOfGoal}) {
     if (outcome == OutcomeName(o)) s->outcome = o;
   }
   s->message = j.value("message", "");

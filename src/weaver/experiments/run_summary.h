@@ -13,9 +13,11 @@
 namespace weaver::experiments {
 
 /// How a run ended. kStopped and kInterrupted end robot runs: the backend's watchdog sat the
-/// robot down, or SIGINT / SIGTERM did.
-enum class RunOutcome { kFinished, kFell, kTimeout, kFailed, kStopped, kInterrupted };
-/// "finished", "fell", "timeout", "failed", "stopped" or "interrupted".
+/// robot down, or SIGINT / SIGTERM did. kShortOfGoal: in simulation, the robot stopped at the
+/// last waypoint by its own estimate while the truth was farther from it than the path
+/// follower's circle of acceptance (the odometry's error, judged by the simulator's pose).
+enum class RunOutcome { kFinished, kFell, kTimeout, kFailed, kStopped, kInterrupted, kShortOfGoal };
+/// "finished", "fell", "timeout", "failed", "stopped", "interrupted" or "short_of_goal".
 const char* OutcomeName(RunOutcome outcome);
 
 /// Mean power of each term over a segment [W] (sim/power.h PowerBreakdown, ServoBusPower).

@@ -162,6 +162,7 @@ void SensorModel::SampleImu(const SensorTruth& truth) {
   imu.q_WI = attitude_.q_WI;
   imu.rpy = ToRollPitchYaw(imu.q_WI.toRotationMatrix());
   imu.stamp = truth.time;
+  imu.period = 1.0 / c.rate;
   ++imu.count;
 }
 

@@ -33,7 +33,10 @@ struct ImuReading {
   Vec3 omega_WI_I = Vec3::Zero();  ///< angular rate, incl. bias and noise [rad/s]
   Vec3 f_I = Vec3::Zero();  ///< specific force (acceleration minus gravity), incl. bias [m/s^2]
   double stamp = kNeverUpdated;  ///< [s]
-  std::int64_t count = 0;        ///< number of updates so far
+  /// The raw channels are averages over the output period ending at the stamp,
+  /// (stamp - period, stamp] [s].
+  double period = 0.0;
+  std::int64_t count = 0;  ///< number of updates so far
 };
 
 /// State of the on-board attitude filter (UpdateAttitude).

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "weaver/common/angles.h"
@@ -335,6 +337,45 @@ TEST(SensorsTest, ImuAveragesOverItsPeriodAndSaturatesAtItsRange) {
   EXPECT_NEAR(imu.omega_WI_I.x(), 0.3, 1e-6);  // float32 rounding
   EXPECT_NEAR(imu.omega_WI_I.y(), c.imu.gyro_range, 1e-6);
   EXPECT_NEAR(imu.f_I.z(), -c.imu.accel_range, 1e-5);
+}
+
+// The body rocks in pitch (0.3 rad at 1.5 Hz, as in a stall on a step), its pitch integrated
+// step by step as the physics does. A sample stands for the output period that ends at its
+// stamp: held over (stamp - period, stamp], the samples sum to the pitch (to float32
+// rounding); held over the period that starts at the stamp, they run one period late.
+TEST(SensorsTest, ImuSampleIsTheAverageOverThePeriodEndingAtItsStamp) {
+  const model::RobotModel robot{model::RobotConfig{}};
+  const SensorsConfig c = NoiseFree();
+  SensorModel sensors(robot, c, 1);
+  const double amplitude = 0.3, w = 2.0 * kPi * 1.5;
+  double pitch = 0.0;                   // the truth, integrated over the physics steps
+  double ending = 0.0, starting = 0.0;  // the samples summed under each reading of the stamp
+  double worst_ending = 0.0, worst_starting = 0.0;
+  double last_stamp = 0.0, last_rate = 0.0;
+  std::int64_t count = 0;
+  for (int step = 0; step * kDt <= 2.0; ++step) {
+    SensorTruth truth = TruthAt(step);
+    truth.omega_WI_I = Vec3(0.0, amplitude * w * std::cos(w * truth.time), 0.0);
+    if (step > 0) pitch += truth.omega_WI_I.y() * kDt;
+    sensors.Sample(truth);
+    const ImuReading& imu = sensors.readings().imu;
+    if (imu.count == count) continue;
+    count = imu.count;
+    ASSERT_NEAR(imu.period, 1.0 / c.imu.rate, 1e-12);
+    if (count > 1) {
+      ending += imu.omega_WI_I.y() * imu.period;         // (stamp - period, stamp]
+      starting += last_rate * (imu.stamp - last_stamp);  // [last stamp, stamp): the last one
+      worst_ending = std::max(worst_ending, std::abs(pitch - ending));
+      worst_starting = std::max(worst_starting, std::abs(pitch - starting));
+    }
+    last_stamp = imu.stamp;
+    last_rate = imu.omega_WI_I.y();
+  }
+  std::printf("pitch error: %.6f rad held over the period ending at the stamp, %.6f starting\n",
+              worst_ending, worst_starting);
+  EXPECT_GT(count, 150);
+  EXPECT_LT(worst_ending, 1e-4);
+  EXPECT_GT(worst_starting, 0.01);  // about amplitude * w * period = 0.028 rad
 }
 
 TEST(SensorsTest, AttitudeFilterPullsTiltTowardsGravityAndLeavesYaw) {

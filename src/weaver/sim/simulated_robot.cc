@@ -48,6 +48,7 @@ stack::RobotStatus SimulatedRobot::Read(stack::Measurements* m) {
   m->imu.omega_I = r.imu.omega_WI_I;
   m->imu.f_I = r.imu.f_I;
   m->imu.stamp = r.imu.stamp;
+  m->imu.period = r.imu.period;
   m->imu.count = static_cast<std::uint64_t>(r.imu.count);
   m->joints.q = r.joints.q;
   m->joints.current = r.joints.current;

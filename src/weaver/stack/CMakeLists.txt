@@ -5,6 +5,6 @@ weaver_add_module(stack
               weaver::vio)
 
 weaver_add_test(stack_test
-  SOURCES controller_test.cc supervisor_test.cc fault_injector_test.cc
+  SOURCES controller_test.cc supervisor_test.cc fault_injector_test.cc vio_feed_test.cc
   DEPS weaver::stack
   LABELS unit)

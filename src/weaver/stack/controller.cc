@@ -529,6 +529,8 @@ void Controller::ProcessVioFrame(const StereoFrame& frame) {
   faults_.vio_blind_frames = c.blind_frames;
   faults_.vio_tracking_losses = c.tracking_losses;
   faults_.vio_diverged = c.diverged;
+  faults_.vio_leg_disagreements = c.leg_disagreements;
+  faults_.vio_restarts = c.restarts;
 }
 
 }  // namespace weaver::stack

@@ -94,11 +94,13 @@ struct ControllerFaults {
   std::uint64_t gyro_replaced_ticks = 0;    ///< ticks with the gyro replaced by the attitude
   std::uint64_t safe_stop_ticks = 0;        ///< ticks of the safe stop (sitting down)
   // controller.odometry: vio (zero otherwise).
-  std::uint64_t vio_frames = 0;           ///< stereo frames through the odometry
-  std::uint64_t vio_blind_frames = 0;     ///< of those, too few features: IMU and legs only
-  std::uint64_t vio_tracking_losses = 0;  ///< transitions from tracking to blind
-  std::uint64_t vio_diverged = 0;         ///< frames the estimator judged diverged
-  std::uint64_t vio_blind_ticks = 0;      ///< ticks with the odometry blind
+  std::uint64_t vio_frames = 0;             ///< stereo frames through the odometry
+  std::uint64_t vio_blind_frames = 0;       ///< of those, too few features: IMU and legs only
+  std::uint64_t vio_tracking_losses = 0;    ///< transitions from tracking to blind
+  std::uint64_t vio_diverged = 0;           ///< frames the estimator judged diverged
+  std::uint64_t vio_leg_disagreements = 0;  ///< of those, the window disagreeing with the legs
+  std::uint64_t vio_restarts = 0;           ///< windows started again after a divergence
+  std::uint64_t vio_blind_ticks = 0;        ///< ticks with the odometry blind
 
   /// The single field list: summary.json's fault map and any other listing are generated
   /// from it (names are part of the JSON contract).
@@ -129,6 +131,8 @@ struct ControllerFaults {
     v("vio_blind_frames", vio_blind_frames);
     v("vio_tracking_losses", vio_tracking_losses);
     v("vio_diverged", vio_diverged);
+    v("vio_leg_disagreements", vio_leg_disagreements);
+    v("vio_restarts", vio_restarts);
     v("vio_blind_ticks", vio_blind_ticks);
   }
 };

@@ -34,7 +34,12 @@ struct ImuSample {
   /// yaw may drift). R_WI = Rz(yaw) Ry(pitch) Rx(roll).
   Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
   double stamp = kNeverSampled;  ///< [s]
-  std::uint64_t count = 0;       ///< samples delivered so far
+  /// omega_I and f_I are averages over the output period that ends at the stamp,
+  /// (stamp - period, stamp] [s] (the 3DM-GX3-25 averages its internal samples over the output
+  /// period, and its delta-angle and delta-velocity outputs integrate over it); 0: an
+  /// instantaneous sample.
+  double period = 0.0;
+  std::uint64_t count = 0;  ///< samples delivered so far
 };
 
 /// Per-servo status flags a bus reports alongside its readings (Dynamixel hardware error

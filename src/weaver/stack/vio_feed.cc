@@ -66,6 +66,7 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
   s.q_WB = QuaternionOf(start);
   odometry_->Initialize(s);
   anchor_.Reset();
+  last_start_ = start.stamp;
   leg_history_[0] = LegSample{start.stamp, start.p_WB, false};
   leg_newest_ = 0;
   leg_samples_ = 1;
@@ -77,7 +78,9 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
                                        double dt) {
   if (m.imu.count != imu_count_ && m.imu.omega_I.allFinite() && m.imu.f_I.allFinite()) {
     imu_count_ = m.imu.count;
-    odometry_->QueueImu(vio::ImuMeasurement{m.imu.stamp, m.imu.omega_I, m.imu.f_I});
+    // The odometry holds a sample from its stamp to the next one's: the start of the period
+    // the device averaged it over.
+    odometry_->QueueImu(vio::ImuMeasurement{m.imu.stamp - m.imu.period, m.imu.omega_I, m.imu.f_I});
   }
   // One sample per instant of the leg odometry (its stamp: the buses' common instant, up to a
   // bus period behind the tick), so that the legs' velocity is timed as the feet were read.
@@ -94,13 +97,13 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
 // The stance legs' velocity over the period ending at the newest tick, in B of that tick: yaw
 // errors of the leg-inertial pose cancel (the same attitude rotated the displacement into W).
 // Only periods the legs supported throughout are measurements (no flight, no slip guess).
-void VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
-  if (leg_samples_ == 0) return;
+bool VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
+  if (leg_samples_ == 0) return false;
   const LegSample& newest = leg_history_[static_cast<std::size_t>(leg_newest_)];
   for (int k = 0; k + 1 < leg_samples_; ++k) {
     const LegSample& later =
         leg_history_[static_cast<std::size_t>((leg_newest_ - k + kLegHistory) % kLegHistory)];
-    if (!later.support) return;
+    if (!later.support) return false;
     const LegSample& start =
         leg_history_[static_cast<std::size_t>((leg_newest_ - k - 1 + kLegHistory) % kLegHistory)];
     const double span = newest.t - start.t;
@@ -113,13 +116,34 @@ void VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
     odometry_->QueueLegVelocity(v);
     last_leg_velocity_ = v;
     ++leg_velocities_queued_;
-    return;
+    return true;
   }
+  return false;
+}
+
+// The navigation pose of the frame's tick (the anchor's correction in use over the legs' pose),
+// moving at the legs' velocity when they gave one at this frame (at rest otherwise), with the
+// biases of the last frame that did not diverge.
+void VioFeed::Restart(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose,
+                      bool legs_fresh) {
+  if (config_.restart_interval <= 0.0 || frame.stamp - last_start_ < config_.restart_interval)
+    return;
+  const estimation::PoseEstimate nav = estimation::ApplyCorrection(anchor_.correction(), leg_pose);
+  vio::NavState s;
+  s.stamp = frame.stamp;
+  s.p_WB = nav.p_WB;
+  s.q_WB = QuaternionOf(nav);
+  if (legs_fresh) s.v_WB = s.q_WB * last_leg_velocity_.v_WB_B;
+  s.gyro_bias = odometry_->state().gyro_bias;
+  s.accel_bias = odometry_->state().accel_bias;
+  odometry_->Restart(s);
+  anchor_.Relink();
+  last_start_ = frame.stamp;
 }
 
 bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose) {
   if (!started_ || frame.left == nullptr || frame.right == nullptr) return false;
-  QueueLegVelocity(leg_pose);
+  const bool legs_fresh = QueueLegVelocity(leg_pose);
   const int type = frame.channels == 3 ? CV_8UC3 : CV_8UC1;
   // The frame's buffers belong to the robot; cv::Mat headers over them copy nothing.
   const cv::Mat left(frame.height, frame.width, type, const_cast<std::uint8_t*>(frame.left));
@@ -137,8 +161,11 @@ bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& le
   }
   const vio::EstimatorStatus status =
       odometry_->ProcessFrame(buffers_->left, buffers_->right, frame.stamp);
-  if (status == vio::EstimatorStatus::kDiverged ||
-      status == vio::EstimatorStatus::kNotInitialized ||
+  if (status == vio::EstimatorStatus::kDiverged) {
+    Restart(frame, leg_pose, legs_fresh);
+    return false;
+  }
+  if (status == vio::EstimatorStatus::kNotInitialized ||
       status == vio::EstimatorStatus::kRejected) {
     return false;
   }

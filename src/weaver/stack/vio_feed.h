@@ -11,6 +11,12 @@
 ///          keyframe whose period the legs supported gets its leg factor; then the RGB pair is
 ///          converted to gray and run through the odometry; its pose of B at the frame
 ///          corrects the anchor against the leg-inertial pose of the same tick.
+///          When the window diverges (vio/sliding_window_estimator.h: a failed solve, a state
+///          out of bounds, or a spell of disagreeing with the legs), it starts again from the
+///          navigation pose of the frame's tick, at the legs' velocity and the last good
+///          biases, and the next fix is linked to the pose (OdometryAnchor::Relink): the
+///          restart moves nothing the path follower sees. A window that diverges again within
+///          vio.restart_interval of its last start stays lost.
 ///          With vio.correct_when_blind off, a frame with too few features corrects nothing:
 ///          the legs carry the pose through a blind spell, and the next frame that tracks is
 ///          linked to the pose the legs reached (OdometryAnchor::Relink), so that only the
@@ -75,6 +81,7 @@ class VioFeed {
   std::unique_ptr<Buffers> buffers_;
   estimation::OdometryAnchor anchor_;
   bool started_ = false;
+  double last_start_ = 0.0;  ///< stamp of the Start or the last Restart [s]
   std::uint64_t imu_count_ = 0;
 
   /// One tick of the leg-inertial pose: its time, position, and whether the legs supported
@@ -87,8 +94,10 @@ class VioFeed {
   /// Ticks of history: vio.leg_velocity_period (at most 1 s) at control rates up to 500 Hz.
   static constexpr int kLegHistory = 512;
   /// Queues the legs' velocity over the period ending at the newest tick, when they supported
-  /// all of it; `leg_pose` is that tick's pose.
-  void QueueLegVelocity(const estimation::PoseEstimate& leg_pose);
+  /// all of it; `leg_pose` is that tick's pose. Returns whether one was queued.
+  bool QueueLegVelocity(const estimation::PoseEstimate& leg_pose);
+  /// After a divergence at `frame`, taken at the tick whose leg-inertial pose is `leg_pose`.
+  void Restart(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose, bool legs_fresh);
 
   std::array<LegSample, kLegHistory> leg_history_{};
   int leg_newest_ = -1;  ///< index of the newest sample

@@ -32,6 +32,7 @@ void SlidingWindowEstimator::Initialize(const NavState& state_B) {
   keyframes_.clear();
   landmarks_.clear();
   prior_ = {};
+  disagreeing_since_ = std::numeric_limits<double>::quiet_NaN();
   init_state_B_ = state_B;
   init_state_B_.q_WB.normalize();
   latest_ = init_state_B_;
@@ -75,8 +76,10 @@ EstimatorStatus SlidingWindowEstimator::AddFrame(const FrameFeatures& frame) {
   ceres::Solver::Summary summary;
   const bool solved = Solve(&summary);
   counters_.solve_ms = MillisecondsSince(t_solve);
-  if (!solved || Diverged(summary)) {
+  const bool disagree = solved && LegsDisagree();
+  if (!solved || Diverged(summary) || disagree) {
     ++counters_.diverged;
+    counters_.leg_disagreements += disagree ? 1 : 0;
     initialized_ = false;
     return EstimatorStatus::kDiverged;
   }
@@ -211,6 +214,7 @@ void SlidingWindowEstimator::AttachLegFactor(Keyframe& kf) {
   }
   kf.leg.reset(leg_bias_on() ? LegVelocityFactor::Create(v_WI_I, best->sigma, shift)
                              : LegVelocityFactor::CreateUnbiased(v_WI_I, best->sigma, shift));
+  kf.leg_sigma = best->sigma;
 }
 
 // The legs' bias walks with the time vision sees it. Blind, nothing observes it apart from the
@@ -501,6 +505,29 @@ bool SlidingWindowEstimator::Diverged(const ceres::Solver::Summary& summary) con
     if (Eigen::Map<const Vec3>(kf.leg_bias.data()).norm() > config_.max_speed) return true;
   }
   return false;
+}
+
+// A window gone wrong while vision still "tracks" can hold itself there: the observations that
+// contradict it are dropped as outliers, the landmarks it triangulates from its wrong poses
+// agree with it, and the legs' factor, far out in its Huber tail, weighs little. (Seen before
+// the IMU's samples were timed as the device averages them: in a stall on the testbed's C,
+// rocking +-25 deg in pitch, the window's vertical velocity ran at -0.4...-1 m/s for 8 s while
+// the legs said zero.) So the legs judge the window: a difference (unrobustified, with the
+// legs' bias) above leg_disagreement on every keyframe with a leg factor for
+// leg_disagreement_time declares it diverged. Keyframes without one change nothing.
+bool SlidingWindowEstimator::LegsDisagree() {
+  const Keyframe& kf = keyframes_.back();
+  if (config_.leg_disagreement <= 0.0 || kf.leg == nullptr) return false;
+  // The unbiased factor reads the first two blocks only.
+  const double* blocks[3] = {kf.pose.data(), kf.speed_bias.data(), kf.leg_bias.data()};
+  Vec3 r = Vec3::Zero();
+  if (!kf.leg->Evaluate(blocks, r.data(), nullptr)) return false;
+  if (r.norm() * kf.leg_sigma <= config_.leg_disagreement) {
+    disagreeing_since_ = std::numeric_limits<double>::quiet_NaN();
+    return false;
+  }
+  if (std::isnan(disagreeing_since_)) disagreeing_since_ = kf.stamp;
+  return kf.stamp - disagreeing_since_ >= config_.leg_disagreement_time;
 }
 
 Vec3 SlidingWindowEstimator::leg_bias() const {

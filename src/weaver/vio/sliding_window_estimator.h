@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <unordered_map>
@@ -48,7 +49,8 @@ enum class EstimatorStatus {
   kVisionLost,      ///< too few features: solved with IMU and legs only
   kNotInitialized,  ///< Initialize not called (or diverged since)
   kRejected,        ///< bad input (non-finite or non-increasing stamp, no IMU data)
-  kDiverged,        ///< solve failed or the state left its bounds; Initialize again
+  kDiverged,        ///< solve failed, the state left its bounds, or the window disagreed
+                    ///< with the legs for vio.estimator.leg_disagreement_time; Initialize again
 };
 
 /// Counters every run reports.
@@ -66,6 +68,7 @@ struct EstimatorCounters {
   std::int64_t outlier_observations = 0;  ///< observations dropped after a solve
   std::int64_t marginalisations = 0;      ///< keyframes marginalised
   std::int64_t diverged = 0;              ///< divergences declared
+  std::int64_t leg_disagreements = 0;     ///< of those, the window disagreeing with the legs
   int landmarks = 0;                      ///< landmarks in the last solve
   int observations = 0;                   ///< reprojection factors in the last solve
   int window_size = 0;                    ///< keyframes in the last solve
@@ -131,6 +134,7 @@ class SlidingWindowEstimator {
     Vec3 omega_I = Vec3::Zero();                      // bias-corrected rate at the stamp [rad/s]
     std::unique_ptr<ceres::CostFunction> imu;         // from the previous keyframe (none first)
     std::unique_ptr<ceres::CostFunction> leg;         // leg velocity factor (optional)
+    double leg_sigma = 0.0;                           // its std [m/s]
     std::unique_ptr<ceres::CostFunction> leg_walk;    // b_L from the previous keyframe
   };
 
@@ -154,6 +158,7 @@ class SlidingWindowEstimator {
   int RejectOutliers();
   void MarginalizeOldest();
   bool Diverged(const ceres::Solver::Summary& summary) const;
+  bool LegsDisagree();  // updates the disagreement spell with the newest keyframe
   void UpdateLatest();
   void PruneBuffers();
   Keyframe* FindKeyframe(std::int64_t seq);
@@ -183,6 +188,9 @@ class SlidingWindowEstimator {
   std::vector<double> solve_params_;  // the solve's copies of the states (Solve)
   std::deque<ImuMeasurement> imu_;
   std::deque<LegVelocity> legs_;
+  /// Stamp of the first keyframe of the present spell of disagreement with the legs; NaN when
+  /// the newest keyframe with a leg factor agreed.
+  double disagreeing_since_ = std::numeric_limits<double>::quiet_NaN();
   EstimatorCounters counters_;
 };
 

@@ -289,6 +289,42 @@ TEST(SlidingWindowEstimator, TheLegBiasLearnedWhileSeeingCarriesThroughABlindSpe
   EXPECT_LT(honest_with.leg_bias[first_after - 1].norm(), 0.015);
 }
 
+// Legs off by 0.3 m/s along the walk while vision tracks: the window follows vision, and a
+// disagreement held for vio.estimator.leg_disagreement_time declares it diverged, once; one
+// shorter than that (a slip within a stance) changes nothing, nor do honest legs.
+TEST(SlidingWindowEstimator, DisagreeingWithTheLegsForLongerThanAStrideIsADivergence) {
+  SyntheticConfig sc;
+  sc.duration = 12.0;
+  sc.leg_noise = 0.018;
+  sc.leg_sigma = 0.018;
+  const SyntheticSequence seq(sc);
+  const EstimatorConfig config = ConfigFor(seq);
+  ASSERT_GT(config.leg_disagreement, 0.0);
+  constexpr double kFrom = 5.0;
+  const auto diverged_at = [&](double spell) {
+    std::vector<LegVelocity> legs = seq.legs();
+    for (LegVelocity& v : legs) {
+      if (v.stamp >= kFrom && v.stamp < kFrom + spell) v.v_WB_B.x() += 0.3;
+    }
+    const ReplayResult r = Replay(seq, config, false, &legs);
+    for (std::size_t k = 0; k < r.status.size(); ++k) {
+      if (r.status[k] == EstimatorStatus::kDiverged) {
+        EXPECT_EQ(r.counters.leg_disagreements, 1);
+        EXPECT_EQ(r.counters.diverged, 1);
+        return r.stamp[k];
+      }
+    }
+    EXPECT_EQ(r.counters.leg_disagreements, 0);
+    return -1.0;
+  };
+  const double at = diverged_at(4.0);
+  std::printf("legs 0.3 m/s off from t = %.1f s: diverged at %.2f s\n", kFrom, at);
+  EXPECT_GE(at, kFrom + config.leg_disagreement_time);
+  EXPECT_LT(at, kFrom + config.leg_disagreement_time + 0.5);
+  EXPECT_LT(diverged_at(0.5 * config.leg_disagreement_time), 0.0);
+  EXPECT_LT(diverged_at(0.0), 0.0);
+}
+
 // A foot impact that saturates the accelerometer between the legs' instant and a keyframe:
 // that leg factor is compared at the keyframe's instant, not carried across the sample.
 TEST(SlidingWindowEstimator, NoVelocityShiftAcrossASaturatedImuSample) {

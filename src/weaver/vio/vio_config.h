@@ -57,9 +57,20 @@ struct EstimatorConfig {
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
   double init_gyro_bias_sigma = 0.01;  ///< prior std of the initial gyro bias [rad/s]
   double init_accel_bias_sigma = 0.1;  ///< prior std of the initial accel bias [m/s^2]
-  double max_speed = 5.0;              ///< speed that declares divergence [m/s]
-  double max_gyro_bias = 0.2;          ///< gyro bias norm that declares divergence [rad/s]
-  double max_accel_bias = 2.0;         ///< accel bias norm that declares divergence [m/s^2]
+  /// The window and the legs disagree when the newest keyframe's velocity (carried to the
+  /// legs' instant, with the legs' bias) differs from the legs' by more than this [m/s]; 0: no
+  /// check. 0.16: the 99.9 % bound of a 3-dof chi-square (4.03 stds) at the largest RMS error
+  /// of the legs on the calibration courses (0.040 m/s, blocks; scripts/measure-leg-sigma).
+  /// On six testbed and grass runs that finished (session 18) the whitened disagreement had
+  /// p99 9-17 stds of 0.018 m/s and never stayed above 0.16 m/s for more than two frames.
+  double leg_disagreement = 0.16;
+  /// Disagreeing on every keyframe with a leg factor for this long declares the window
+  /// diverged [s]: longer than one stride at the slowest stride frequency (0.6 Hz, Table 2:
+  /// 1.67 s), so that no foot slipping within one stance can trigger it.
+  double leg_disagreement_time = 2.0;
+  double max_speed = 5.0;       ///< speed that declares divergence [m/s]
+  double max_gyro_bias = 0.2;   ///< gyro bias norm that declares divergence [rad/s]
+  double max_accel_bias = 2.0;  ///< accel bias norm that declares divergence [m/s^2]
   /// IMU position in B [m] (axes along B). Not a config key: the controller sets it from the
   /// robot model (the IMU sits on the camera mount, model/camera.h).
   std::array<double, 3> p_BI = {0.0, 0.0, 0.0};
@@ -107,6 +118,13 @@ struct EstimatorConfig {
             {"rad/s", {1e-9, 1.0}, "initial gyro bias std"});
     v.Field("init_accel_bias_sigma", init_accel_bias_sigma,
             {"m/s^2", {1e-9, 10.0}, "initial accel bias std"});
+    v.Field("leg_disagreement", leg_disagreement,
+            {"m/s",
+             {0.0, 10.0},
+             "window vs legs velocity difference that counts as disagreement (0: no check; "
+             "chi-square 99.9 % at the calibration courses' worst leg RMS)"});
+    v.Field("leg_disagreement_time", leg_disagreement_time,
+            {"s", {0.01, 60.0}, "disagreeing this long: diverged (one stride at 0.6 Hz)"});
     v.Field("max_speed", max_speed, {"m/s", {0.1, 100.0}, "speed that declares divergence"});
     v.Field("max_gyro_bias", max_gyro_bias, {"rad/s", {1e-3, 10.0}, "gyro bias divergence bound"});
     v.Field("max_accel_bias", max_accel_bias,
@@ -146,6 +164,11 @@ struct VioConfig {
   /// (chosen): on the grass course the robot stalls in the grass while its legs keep stepping,
   /// and legs alone then run metres ahead of the truth (docs/vio.md).
   bool correct_when_blind = true;
+  /// A diverged window is started again from the navigation pose (stack/vio_feed.h) unless it
+  /// diverged within this long of its last start; then the odometry is lost [s]; 0: never
+  /// restarted (a divergence is lost). Chosen: five times leg_disagreement_time: a window that
+  /// cannot stay consistent for 10 s is broken, not unlucky.
+  double restart_interval = 10.0;
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -167,11 +190,17 @@ struct VioConfig {
             {"s", {0.001, 60.0}, "time constant of a fix gliding into the pose (chosen)"});
     v.Field("correct_when_blind", correct_when_blind,
             {"-", {}, "frames with too few features correct the pose (chosen)"});
+    v.Field("restart_interval", restart_interval,
+            {"s",
+             {0.0, 3600.0},
+             "a divergence restarts the window unless within this long of its last start "
+             "(0: never; chosen)"});
   }
 };
 
 /// Health of the odometry (visual_inertial_odometry.h): tracking; blind (too few features, on
-/// the IMU and the legs alone); lost (diverged, never started, or blind beyond max_blind_time).
+/// the IMU and the legs alone); lost (diverged and not restarted, never started, or blind
+/// beyond max_blind_time).
 enum class VioHealth : std::uint8_t { kTracking = 0, kBlind = 1, kLost = 2 };
 
 }  // namespace weaver::vio

@@ -28,7 +28,10 @@ struct StereoRig {
 
 /// One raw IMU sample in I: gyro rate and specific force (acceleration minus gravity).
 struct ImuMeasurement {
-  double stamp = 0.0;           ///< [s]
+  /// Start of the interval the sample stands for [s]: the estimator holds it from this stamp
+  /// to the next sample's (zero-order hold), so an averaging IMU's sample is stamped with the
+  /// start of its averaging period.
+  double stamp = 0.0;
   Vec3 omega_I = Vec3::Zero();  ///< [rad/s]
   Vec3 f_I = Vec3::Zero();      ///< [m/s^2]
 };
@@ -79,13 +82,15 @@ struct NavState {
   Vec3 accel_bias = Vec3::Zero();  ///< [m/s^2]
 };
 
-/// Counters of the odometry (visual_inertial_odometry.h) since its Initialize; every run
-/// reports them.
+/// Counters of the odometry (visual_inertial_odometry.h) since its Initialize (a Restart keeps
+/// them); every run reports them.
 struct VioCounters {
   std::uint64_t frames = 0;             ///< stereo frames processed
   std::uint64_t blind_frames = 0;       ///< frames with too few features (IMU and legs only)
   std::uint64_t leg_factor_frames = 0;  ///< frames whose keyframe got a leg velocity factor
-  std::uint64_t diverged = 0;           ///< frames the estimator judged diverged (it restarts)
+  std::uint64_t diverged = 0;           ///< frames the estimator judged diverged
+  std::uint64_t leg_disagreements = 0;  ///< of those, the window disagreeing with the legs
+  std::uint64_t restarts = 0;           ///< Restart calls after a divergence
   std::uint64_t imu_dropped = 0;        ///< IMU samples lost to a full ring
   std::uint64_t legs_dropped = 0;       ///< leg velocities lost to a full ring
   std::uint64_t tracking_losses = 0;    ///< transitions from tracking to blind

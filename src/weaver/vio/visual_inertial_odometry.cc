@@ -42,6 +42,7 @@ void VisualInertialOdometry::Initialize(const NavState& start_B) {
   tracker_->Reset();
   state_ = start_B;
   imu_head_ = imu_size_ = 0;
+  held_omega_I_.setZero();
   leg_head_ = leg_size_ = 0;
   counters_ = VioCounters{};
   last_features_ = &empty_features_;
@@ -49,6 +50,16 @@ void VisualInertialOdometry::Initialize(const NavState& start_B) {
   diverged_ = false;
   tracking_ = true;
   last_frame_stamp_ = last_tracking_stamp_ = last_imu_stamp_ = start_B.stamp;
+}
+
+void VisualInertialOdometry::Restart(const NavState& from_B) {
+  if (!initialized_) return;
+  estimator_->Initialize(from_B);
+  tracker_->Reset();
+  state_ = from_B;
+  last_features_ = &empty_features_;
+  diverged_ = false;
+  ++counters_.restarts;
 }
 
 void VisualInertialOdometry::QueueImu(const ImuMeasurement& m) {
@@ -72,20 +83,24 @@ void VisualInertialOdometry::QueueLegVelocity(const LegVelocity& v) {
 }
 
 Mat3 VisualInertialOdometry::DrainUpTo(double stamp) {
+  // The gyro is held from each sample's stamp to the next one's (zero-order hold, as the
+  // estimator integrates it), the last one up to the frame; the IMU axes are the body's.
   Mat3 R_BprevB = Mat3::Identity();
+  const auto hold_until = [&](double t) {
+    if (t <= last_imu_stamp_) return;
+    R_BprevB = R_BprevB * ExpSO3((held_omega_I_ - state_.gyro_bias) * (t - last_imu_stamp_));
+    last_imu_stamp_ = t;
+  };
   while (imu_size_ > 0) {
     const ImuMeasurement& m = imu_ring_[static_cast<std::size_t>(imu_head_)];
     if (m.stamp > stamp) break;
-    if (m.stamp > last_imu_stamp_) {
-      // The gyro is held over each sample period (zero-order hold, as the estimator
-      // integrates it); the IMU axes are the body's.
-      R_BprevB = R_BprevB * ExpSO3((m.omega_I - state_.gyro_bias) * (m.stamp - last_imu_stamp_));
-      last_imu_stamp_ = m.stamp;
-    }
+    hold_until(m.stamp);
+    held_omega_I_ = m.omega_I;
     estimator_->AddImu(m);
     imu_head_ = (imu_head_ + 1) % kImuRing;
     --imu_size_;
   }
+  hold_until(stamp);
   while (leg_size_ > 0) {
     const LegVelocity& v = leg_ring_[static_cast<std::size_t>(leg_head_)];
     if (v.stamp > stamp) break;
@@ -109,6 +124,8 @@ EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
   const EstimatorStatus status = estimator_->AddFrame(features);
   ++counters_.frames;
   counters_.leg_factor_frames = static_cast<std::uint64_t>(estimator_->counters().leg_factors);
+  counters_.leg_disagreements =
+      static_cast<std::uint64_t>(estimator_->counters().leg_disagreements);
   counters_.features_tracked += static_cast<std::uint64_t>(features.tracked);
   counters_.features_rejected += static_cast<std::uint64_t>(features.rejected);
   counters_.features_detected += static_cast<std::uint64_t>(features.detected);

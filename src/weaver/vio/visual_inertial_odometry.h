@@ -13,6 +13,8 @@
 /// then runs on the IMU and the legs alone, so the estimate survives high grass, a blank wall
 /// or the dark); lost when it diverged, was never started, or has been blind or without frames
 /// for longer than max_blind_time. A lost odometry is the controller's cue for a safe stop.
+/// After a divergence the controller may Restart the window from its own navigation pose
+/// (stack/vio_feed.h says when).
 
 #include <array>
 #include <cstdint>
@@ -48,6 +50,9 @@ class VisualInertialOdometry {
 
   /// Starts at a known state of B (the start of the course); clears the rings and tracks.
   void Initialize(const NavState& start_B);
+  /// After a divergence: starts the window and the tracks again at `from_B` (the stamp of the
+  /// frame that diverged or later), keeping the rings, the counters and the blind clock.
+  void Restart(const NavState& from_B);
   /// Control rate: one IMU sample (no heap; the oldest is dropped when the ring is full).
   void QueueImu(const ImuMeasurement& m);
   /// Control rate: one stance-leg velocity (no heap).
@@ -66,6 +71,8 @@ class VisualInertialOdometry {
   const VioCounters& counters() const { return counters_; }
   /// Whether Initialize was called.
   bool initialized() const { return initialized_; }
+  /// Whether the last frame diverged (and no Restart followed).
+  bool diverged() const { return diverged_; }
 
  private:
   /// Hands the queued samples up to `stamp` to the estimator; returns the rotation of B from
@@ -82,7 +89,8 @@ class VisualInertialOdometry {
   std::array<LegVelocity, kLegRing> leg_ring_{};
   int leg_head_ = 0;
   int leg_size_ = 0;
-  double last_imu_stamp_ = 0.0;  ///< stamp of the last sample handed to the estimator [s]
+  double last_imu_stamp_ = 0.0;       ///< the gyro prior is integrated up to here [s]
+  Vec3 held_omega_I_ = Vec3::Zero();  ///< the rate held from the last sample handed on
   NavState state_;
   VioCounters counters_;
   const FrameFeatures* last_features_;
