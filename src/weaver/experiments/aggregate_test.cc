@@ -66,6 +66,22 @@ TEST(AggregateTest, FailedFallenAndShortRunsAreListedButNotAveraged) {
   EXPECT_EQ(j["run_list"][3]["outcome"], "short_of_goal");
 }
 
+// The simulator's pose judges a finish the controller declared on its estimate: inside the
+// path follower's circle of acceptance it stands, outside it is short of the goal; the name
+// round-trips through summary.json.
+TEST(RunOutcomeTest, AFinishOutsideTheCircleOfAcceptanceIsShortOfTheGoal) {
+  const Vec2 goal(8.6, 0.0);
+  EXPECT_EQ(JudgeFinish(Vec2(8.6, 0.3), goal, 1.0), RunOutcome::kFinished);
+  EXPECT_EQ(JudgeFinish(Vec2(7.7, 0.0), goal, 1.0), RunOutcome::kFinished);
+  EXPECT_EQ(JudgeFinish(Vec2(7.5, 0.0), goal, 1.0), RunOutcome::kShortOfGoal);
+  EXPECT_EQ(JudgeFinish(Vec2(8.6, -1.2), goal, 1.0), RunOutcome::kShortOfGoal);
+  const RunSummary s = MakeRun("non-adaptive", 2, 66.9, 0.002, RunOutcome::kShortOfGoal);
+  const RunSummary back = RunSummaryFromJson(ToJson(s));
+  EXPECT_EQ(back.outcome, RunOutcome::kShortOfGoal);
+  EXPECT_FALSE(back.finished());
+  EXPECT_STREQ(OutcomeName(back.outcome), "short_of_goal");
+}
+
 TEST(AggregateTest, SummaryJsonRoundTrip) {
   RunSummary s = MakeRun("proprioceptive", 7, 43.0, 0.001, RunOutcome::kFell);
   s.message = "tilt 1.2 rad > 0.8 rad";

@@ -163,12 +163,14 @@ void SetOutcome(const LoopResult& loop, const sim::SimulatedRobot& robot,
   const sim::World& world = robot.world();
   summary->outcome = RunOutcome::kTimeout;
   summary->message = "time limit reached";
-  const double off_goal = (world.X_WB().translation().head<2>() - goal_W).norm();
-  if (loop.end == LoopEnd::kFinished && off_goal > acceptance_radius) {
+  const Vec2 p_WB = world.X_WB().translation().head<2>();
+  if (loop.end == LoopEnd::kFinished &&
+      JudgeFinish(p_WB, goal_W, acceptance_radius) == RunOutcome::kShortOfGoal) {
     summary->outcome = RunOutcome::kShortOfGoal;
     summary->message = "reached the last waypoint by its estimate, but the body is " +
-                       Fixed(off_goal) + " m from it in truth (circle of acceptance " +
-                       Fixed(acceptance_radius) + " m): the odometry's error";
+                       Fixed((p_WB - goal_W).norm()) +
+                       " m from it in truth (circle of acceptance " + Fixed(acceptance_radius) +
+                       " m): the odometry's error";
   } else if (loop.end == LoopEnd::kFinished) {
     summary->outcome = RunOutcome::kFinished;
     summary->message = "reached the last waypoint";

@@ -28,6 +28,11 @@ const char* OutcomeName(RunOutcome outcome) {
   return "failed";
 }
 
+RunOutcome JudgeFinish(const Vec2& p_WB, const Vec2& goal_W, double acceptance_radius) {
+  return (p_WB - goal_W).norm() <= acceptance_radius ? RunOutcome::kFinished
+                                                     : RunOutcome::kShortOfGoal;
+}
+
 namespace {
 
 /// JSON has no NaN: unknown values are written as null.

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "weaver/common/types.h"
 #include "weaver/experiments/metrics.h"
 #include "weaver/experiments/trajectory_error.h"
 #include "weaver/model/leg_id.h"
@@ -19,6 +20,10 @@ namespace weaver::experiments {
 enum class RunOutcome { kFinished, kFell, kTimeout, kFailed, kStopped, kInterrupted, kShortOfGoal };
 /// "finished", "fell", "timeout", "failed", "stopped", "interrupted" or "short_of_goal".
 const char* OutcomeName(RunOutcome outcome);
+/// The outcome of a run whose controller reached the last waypoint `goal_W` by its own
+/// estimate, judged by the body's true position `p_WB`: kFinished within `acceptance_radius`
+/// [m] of it, kShortOfGoal beyond.
+RunOutcome JudgeFinish(const Vec2& p_WB, const Vec2& goal_W, double acceptance_radius);
 
 /// Mean power of each term over a segment [W] (sim/power.h PowerBreakdown, ServoBusPower).
 struct PowerTerms {

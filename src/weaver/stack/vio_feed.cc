@@ -122,8 +122,8 @@ bool VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
 }
 
 // The navigation pose of the frame's tick (the anchor's correction in use over the legs' pose),
-// moving at the legs' velocity when they gave one at this frame (at rest otherwise), with the
-// biases of the last frame that did not diverge.
+// moving at the legs' velocity when they gave one at this frame within the divergence speed
+// (at rest otherwise), with the biases of the last frame that did not diverge.
 void VioFeed::Restart(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose,
                       bool legs_fresh) {
   if (config_.restart_interval <= 0.0 || frame.stamp - last_start_ < config_.restart_interval)
@@ -133,7 +133,8 @@ void VioFeed::Restart(const StereoFrame& frame, const estimation::PoseEstimate& 
   s.stamp = frame.stamp;
   s.p_WB = nav.p_WB;
   s.q_WB = QuaternionOf(nav);
-  if (legs_fresh) s.v_WB = s.q_WB * last_leg_velocity_.v_WB_B;
+  if (legs_fresh && last_leg_velocity_.v_WB_B.norm() < config_.estimator.max_speed)
+    s.v_WB = s.q_WB * last_leg_velocity_.v_WB_B;
   s.gyro_bias = odometry_->state().gyro_bias;
   s.accel_bias = odometry_->state().accel_bias;
   odometry_->Restart(s);
