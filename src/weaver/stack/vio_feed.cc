@@ -188,4 +188,6 @@ vio::VioHealth VioFeed::health(double t) const { return odometry_->health(t); }
 
 const vio::VioCounters& VioFeed::counters() const { return odometry_->counters(); }
 
+const vio::NavState& VioFeed::odometry_state() const { return odometry_->state(); }
+
 }  // namespace weaver::stack

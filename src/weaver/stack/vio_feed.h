@@ -66,6 +66,8 @@ class VioFeed {
   vio::VioHealth health(double t) const;
   /// The odometry's counters.
   const vio::VioCounters& counters() const;
+  /// The odometry's state of B at its newest frame (for logs and tests).
+  const vio::NavState& odometry_state() const;
   /// Whether Start was called.
   bool started() const { return started_; }
   /// The legs' velocity queued last (valid once leg_velocities_queued() > 0), for evaluation

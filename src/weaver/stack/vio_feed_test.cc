@@ -2,101 +2,142 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
+#include "weaver/common/angles.h"
 #include "weaver/stack/stack_config.h"
 #include "weaver/vio/vio_types.h"
 
 namespace weaver::stack {
 namespace {
 
-// The robot stands still (the IMU says so), with blank camera frames; after the restart
-// interval its legs claim a walk far beyond the window's divergence speed: the window, on the
-// IMU and the legs alone, diverges. The feed restarts it from the navigation pose without
-// moving that pose, keeps the counters, and a second divergence within vio.restart_interval of
-// the restart leaves the odometry lost.
-class VioFeedRestartTest : public ::testing::Test {
- protected:
+// A robot that stands (the IMU feels gravity only, unless told to turn) in front of blank camera
+// frames at 5 Hz, its legs claiming whatever speed a test asks for, driven through a VioFeed.
+struct StandingRobot {
   static constexpr double kDt = 0.01;  // control tick and IMU period [s]
 
-  VioFeedRestartTest()
-      : model_(StackConfig{}.robot, model::CameraConfig{}),
-        pixels_(static_cast<std::size_t>(model_.camera_intrinsics().width *
-                                         model_.camera_intrinsics().height * 3),
-                0) {}
+  StandingRobot()
+      : robot_model(StackConfig{}.robot, model::CameraConfig{}),
+        pixels(static_cast<std::size_t>(robot_model.camera_intrinsics().width *
+                                        robot_model.camera_intrinsics().height * 3),
+               0) {}
 
   // Runs until `until` [s], the legs at `leg_speed` forward [m/s]; returns the largest step of
   // the navigation pose between two ticks [m].
   double RunUntil(VioFeed& feed, double until, double leg_speed) {
     double largest_step = 0.0;
-    for (; t_ < until - 1e-9; t_ += kDt) {
+    for (; now < until - 1e-9; now += kDt) {
       Measurements m;
-      m.t = t_;
-      m.imu.stamp = t_;
-      m.imu.period = kDt;
-      m.imu.count = ++imu_count_;
+      m.t = now;
+      m.imu.stamp = now;
+      m.imu.period = imu_period;
+      m.imu.count = ++imu_count;
       m.imu.f_I = Vec3(0.0, 0.0, kGravity);
-      leg_pose_.p_WB.x() += leg_speed * kDt;
-      leg_pose_.stamp = t_;
-      const estimation::PoseEstimate nav = feed.Tick(m, leg_pose_, true, kDt);
-      if (t_ > kDt) largest_step = std::max(largest_step, (nav.p_WB - last_nav_).norm());
-      last_nav_ = nav.p_WB;
-      if (++tick_ % 20 == 0) {  // 5 Hz camera
+      // The sample is the mean rate over (t - kDt, t]: the yaw rate while it lies in the turn.
+      const bool turning = now > kTurnStart + 1e-9 && now < kTurnEnd + 1e-9;
+      m.imu.omega_I = Vec3(0.0, 0.0, turning ? yaw_rate : 0.0);
+      leg_pose.yaw = yaw_rate * std::clamp(now - kTurnStart, 0.0, kTurnEnd - kTurnStart);
+      leg_pose.p_WB.x() += leg_speed * kDt;
+      leg_pose.stamp = now;
+      const estimation::PoseEstimate nav = feed.Tick(m, leg_pose, true, kDt);
+      if (now > kDt) largest_step = std::max(largest_step, (nav.p_WB - last_nav).norm());
+      last_nav = nav.p_WB;
+      if (++ticks % 20 == 0) {  // 5 Hz camera
         StereoFrame frame;
-        frame.left = frame.right = pixels_.data();
-        frame.width = model_.camera_intrinsics().width;
-        frame.height = model_.camera_intrinsics().height;
-        frame.stamp = t_;
-        feed.Frame(frame, leg_pose_);
+        frame.left = frame.right = pixels.data();
+        frame.width = robot_model.camera_intrinsics().width;
+        frame.height = robot_model.camera_intrinsics().height;
+        frame.stamp = now;
+        feed.Frame(frame, leg_pose);
+        frame_yaw_error.push_back(
+            ToRollPitchYaw(feed.odometry_state().q_WB.toRotationMatrix()).yaw - leg_pose.yaw);
       }
     }
     return largest_step;
   }
 
-  model::RobotModel model_;
-  std::vector<std::uint8_t> pixels_;
-  estimation::PoseEstimate leg_pose_{Vec3(0.0, 0.0, 0.2), 0.0, 0.0, 0.0, 0.0, true};
-  Vec3 last_nav_ = Vec3::Zero();
-  double t_ = 0.0;
-  std::uint64_t imu_count_ = 0;
-  int tick_ = 0;
+  static constexpr double kTurnStart = 0.2;  // [s]
+  static constexpr double kTurnEnd = 0.7;    // [s]
+  double yaw_rate = 0.0;                     // during the turn [rad/s]
+  double imu_period = kDt;                   // Measurements::imu.period
+  std::vector<double> frame_yaw_error;       // odometry yaw - true yaw at each frame [rad]
+  model::RobotModel robot_model;
+  std::vector<std::uint8_t> pixels;
+  estimation::PoseEstimate leg_pose{Vec3(0.0, 0.0, 0.2), 0.0, 0.0, 0.0, 0.0, true};
+  Vec3 last_nav = Vec3::Zero();
+  double now = 0.0;
+  std::uint64_t imu_count = 0;
+  int ticks = 0;
 };
 
-TEST_F(VioFeedRestartTest, ADivergedWindowStartsAgainOnceWithinTheInterval) {
+// After the restart interval the standing robot's legs claim a walk far beyond the window's
+// divergence speed: the window, on the IMU and the legs alone, diverges. The feed restarts it
+// from the navigation pose without moving that pose, keeps the counters, and a second
+// divergence within vio.restart_interval of the restart leaves the odometry lost.
+TEST(VioFeedTest, ADivergedWindowStartsAgainOnceWithinTheInterval) {
+  StandingRobot robot;
   vio::VioConfig config;
   config.restart_interval = 10.0;
-  VioFeed feed(config, model_);
-  feed.Start(leg_pose_);
-  RunUntil(feed, config.restart_interval + 1.0, 0.0);
+  VioFeed feed(config, robot.robot_model);
+  feed.Start(robot.leg_pose);
+  robot.RunUntil(feed, config.restart_interval + 1.0, 0.0);
   ASSERT_EQ(feed.counters().diverged, 0u);
   const double speed = 2.0 * config.estimator.max_speed;
   double step = 0.0;
-  while (feed.counters().diverged == 0 && t_ < config.restart_interval + 10.0)
-    step = std::max(step, RunUntil(feed, t_ + 0.2, speed));
+  while (feed.counters().diverged == 0 && robot.now < config.restart_interval + 10.0)
+    step = std::max(step, robot.RunUntil(feed, robot.now + 0.2, speed));
   ASSERT_EQ(feed.counters().diverged, 1u) << "the legs' walk should make the window diverge";
   EXPECT_EQ(feed.counters().restarts, 1u);
-  EXPECT_NE(feed.health(t_), vio::VioHealth::kLost);
+  EXPECT_NE(feed.health(robot.now), vio::VioHealth::kLost);
   EXPECT_GE(feed.counters().frames, 55u);  // counters carried through the restart
   // Within the interval, a second divergence is final.
-  step = std::max(step, RunUntil(feed, t_ + 5.0, speed));
+  step = std::max(step, robot.RunUntil(feed, robot.now + 5.0, speed));
   EXPECT_EQ(feed.counters().restarts, 1u);
   EXPECT_GE(feed.counters().diverged, 2u);
-  EXPECT_EQ(feed.health(t_), vio::VioHealth::kLost);
+  EXPECT_EQ(feed.health(robot.now), vio::VioHealth::kLost);
   // The pose the path follower sees never jumped: it moves with the legs (0.1 m per tick) and
   // the anchor's glide, whatever the window did.
-  EXPECT_LT(step, 1.5 * speed * kDt);
+  EXPECT_LT(step, 1.5 * speed * StandingRobot::kDt);
 }
 
-TEST_F(VioFeedRestartTest, WithoutRestartsADivergenceIsLost) {
+// A turn of 1 rad/s from 0.2 to 0.7 s, standing, blind: the frames at 0.39 and 0.59 s fall
+// inside it. Each sample is the mean over the period that ends at its stamp, so the feed hands
+// it on as holding from the period's start, and the window's yaw is the turn's at every frame.
+// Read as holding from its stamp on (period 0), the window turns one sample late.
+TEST(VioFeedTest, AnImuSampleHoldsOverThePeriodItWasAveragedOver) {
+  for (const double period : {StandingRobot::kDt, 0.0}) {
+    StandingRobot run;
+    run.yaw_rate = 1.0;
+    run.imu_period = period;
+    VioFeed feed(vio::VioConfig{}, run.robot_model);
+    feed.Start(run.leg_pose);
+    run.RunUntil(feed, 1.2, 0.0);
+    ASSERT_GE(run.frame_yaw_error.size(), 5u);
+    double worst = 0.0;
+    for (const double e : run.frame_yaw_error) worst = std::max(worst, std::abs(e));
+    std::printf("period %.3f s: largest yaw error at a frame %.5f rad\n", period, worst);
+    if (period > 0.0) {
+      EXPECT_LT(worst, 1e-3);
+    } else {
+      EXPECT_NEAR(worst, 1.0 * StandingRobot::kDt, 3e-3);  // one sample of the turn
+    }
+  }
+}
+
+TEST(VioFeedTest, WithoutRestartsADivergenceIsLost) {
+  StandingRobot robot;
   vio::VioConfig config;
   config.restart_interval = 0.0;
-  VioFeed feed(config, model_);
-  feed.Start(leg_pose_);
-  RunUntil(feed, 5.0, 2.0 * config.estimator.max_speed);
+  VioFeed feed(config, robot.robot_model);
+  feed.Start(robot.leg_pose);
+  robot.RunUntil(feed, 5.0, 2.0 * config.estimator.max_speed);
   ASSERT_GE(feed.counters().diverged, 1u);
   EXPECT_EQ(feed.counters().restarts, 0u);
-  EXPECT_EQ(feed.health(t_), vio::VioHealth::kLost);
+  EXPECT_EQ(feed.health(robot.now), vio::VioHealth::kLost);
 }
 
 }  // namespace
