@@ -158,9 +158,14 @@ void Imu3dmGx3::Run() {
       if (!decoder.Feed(chunk[static_cast<std::size_t>(i)])) continue;
       const double host = dynamixel::SteadyNow();
       const Gx3C8& p = decoder.packet();
+      // The sample's rates and forces stand for the interval since the last packet (read as
+      // the sensor's average over its output period, stack::ImuSample::period; the
+      // configurable filter window is not modelled: an approximation). The first has none.
+      double period = 0.0;
       if (anchored) {
         // Unsigned difference handles the 32-bit timer rollover (19 hours at 62.5 kHz).
-        sensor_time += static_cast<double>(p.timer - last_timer) / kGx3TimerHz;
+        period = static_cast<double>(p.timer - last_timer) / kGx3TimerHz;
+        sensor_time += period;
       }
       last_timer = p.timer;
       // Every packet arrives some delay after its sample: the smallest host-minus-sensor
@@ -179,6 +184,7 @@ void Imu3dmGx3::Run() {
       std::lock_guard lock(mutex_);
       s.count = latest_.count + 1;
       s.stamp = stamp - clock_origin_s_;
+      s.period = period;
       latest_ = s;
       stats_.packets = decoder.packets();
       stats_.last_packet_host_s = host;

@@ -118,13 +118,16 @@ TEST(Gx3Driver, StreamsFromTheEmulatorWithStamps) {
   EXPECT_NEAR(roll, 0.1, 1e-5);
   EXPECT_GT(s.stamp, 0.0);
   EXPECT_LE(s.stamp, dynamixel::SteadyNow() - origin);
-  // Stamps increase with the sensor timer and never lie after the packet's arrival.
+  // Stamps increase with the sensor timer and never lie after the packet's arrival; each
+  // sample stands for the sensor-timer interval since the one before (100 Hz: about 10 ms).
   double last_stamp = s.stamp;
   for (int i = 0; i < 10; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(15));
     imu.Latest(&s);
     EXPECT_GE(s.stamp, last_stamp);
     EXPECT_LE(s.stamp, dynamixel::SteadyNow() - origin);
+    EXPECT_GT(s.period, 0.0);
+    EXPECT_LT(s.period, 0.1);
     last_stamp = s.stamp;
   }
   // A full sample (what a simulator behind the emulator sets) comes through in I.
