@@ -145,5 +145,37 @@ class OdometrySectionTest(unittest.TestCase):
         self.assertIn("| 25 % | met |", text)
 
 
+class HeldOutOrderTest(unittest.TestCase):
+    """The CoT ordering target from a hand-made testbed campaign: the row shows the order the
+    sets came out in, not the one the paper wants."""
+
+    def setUp(self):
+        import json
+        self.dir = tempfile.TemporaryDirectory()
+        root = os.path.join(self.dir.name, "testbed")
+        os.makedirs(os.path.join(root, "runs"))
+        cot = {"exteroceptive": (14.22, 0.27), "proprioceptive": (13.83, 0.16),
+               "non-adaptive": (35.12, 7.88)}
+        sets = {m: {"finished": 3, "attempted": 3, "cot_mean": c, "cot_se": se}
+                for m, (c, se) in cot.items()}
+        with open(os.path.join(root, "experiment.json"), "w", encoding="utf-8") as fh:
+            json.dump({"scenario": "testbed", "baseline": "non-adaptive", "sets": sets}, fh)
+        self.out = os.path.join(self.dir.name, "results.md")
+        with open(self.out, "w", encoding="utf-8") as fh:
+            fh.write(PREVIOUS)
+        self.root = root
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def test_the_row_shows_the_measured_order(self):
+        r = run("--testbed", self.root, "--out", self.out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(self.out, encoding="utf-8") as fh:
+            text = fh.read()
+        self.assertIn("| exteroceptive 14.22 ± 0.27 (SE) > proprioceptive 13.83 ± 0.16 (SE) < "
+                      "non-adaptive 35.12 ± 7.88 (SE) | **not met** |", text)
+
+
 if __name__ == "__main__":
     unittest.main()
