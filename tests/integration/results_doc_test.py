@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """scripts/make-results-doc: sections carried over from the previous file (--carry) and its
 errors, on a small hand-made results file. Standard library only; run by ctest (label unit)."""
+import json
 import os
 import subprocess
 import sys
@@ -43,7 +44,9 @@ def run(*args):
     return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True)
 
 
-class CarryTest(unittest.TestCase):
+class ResultsDocTest(unittest.TestCase):
+    """A scratch directory holding the previous results file (PREVIOUS) as results.md."""
+
     def setUp(self):
         self.dir = tempfile.TemporaryDirectory()
         self.out = os.path.join(self.dir.name, "results.md")
@@ -56,6 +59,20 @@ class CarryTest(unittest.TestCase):
     def read(self):
         with open(self.out, encoding="utf-8") as fh:
             return fh.read()
+
+    def write_json(self, path, value):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump(value, fh)
+
+    def regenerate(self, *args):
+        """Runs the script into results.md; fails the test unless it succeeds; the new text."""
+        r = run(*args, "--out", self.out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return self.read()
+
+
+class CarryTest(ResultsDocTest):
 
     def section(self, text, head):
         i = text.index(head)
@@ -101,42 +118,30 @@ class CarryTest(unittest.TestCase):
         self.assertIn("grass", r.stderr)
 
 
-class OdometrySectionTest(unittest.TestCase):
+class OdometrySectionTest(ResultsDocTest):
     """Section 2b from a hand-made grass campaign: drift per set beside OKVIS's, and the target."""
 
     def setUp(self):
-        import json
-        self.dir = tempfile.TemporaryDirectory()
+        super().setUp()
         root = os.path.join(self.dir.name, "grass")
         drift = {"combined": [1.0, 1.5, 4.5], "exteroceptive": [0.5, 1.0, 1.5]}
         for mode, values in drift.items():
             for seed, d in enumerate(values, start=1):
-                run_dir = os.path.join(root, "runs", f"{mode}-seed{seed}")
-                os.makedirs(run_dir)
-                with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as fh:
-                    json.dump({"mode": mode, "seed": seed, "odometry": {
-                        "source": "vio", "evaluated": True, "drift_pct": d,
-                        "front_end": {"frames": 100, "blind_frames": 25}}}, fh)
+                self.write_json(os.path.join(root, "runs", f"{mode}-seed{seed}", "summary.json"),
+                                {"mode": mode, "seed": seed, "odometry": {
+                                    "source": "vio", "evaluated": True, "drift_pct": d,
+                                    "front_end": {"frames": 100, "blind_frames": 25}}})
         sets = {m: {"finished": 3, "attempted": 3, "odometry": {
             "source": "vio", "evaluated": True,
             "drift_pct": {"mean": sum(v) / 3, "std": 0.5, "max": max(v)},
             "ate_m": {"mean": 0.1, "std": 0.01}, "rpe_per_m": {"mean": 0.05},
             "yaw_drift_abs_deg": {"mean": 0.4, "std": 0.1}}} for m, v in drift.items()}
-        with open(os.path.join(root, "experiment.json"), "w", encoding="utf-8") as fh:
-            json.dump({"scenario": "grass", "baseline": "exteroceptive", "sets": sets}, fh)
-        self.out = os.path.join(self.dir.name, "results.md")
-        with open(self.out, "w", encoding="utf-8") as fh:
-            fh.write(PREVIOUS)
+        self.write_json(os.path.join(root, "experiment.json"),
+                        {"scenario": "grass", "baseline": "exteroceptive", "sets": sets})
         self.root = root
 
-    def tearDown(self):
-        self.dir.cleanup()
-
     def test_drift_per_set_and_whether_the_target_is_met(self):
-        r = run("--grass", self.root, "--out", self.out)
-        self.assertEqual(r.returncode, 0, r.stderr)
-        with open(self.out, encoding="utf-8") as fh:
-            text = fh.read()
+        text = self.regenerate("--grass", self.root)
         self.assertIn("OKVIS drifts 4 ± 1.9 %", text)
         # Mean 2.33 % and one run above 4 %: missed twice over; 1.00 % and none above: met.
         self.assertIn("| grass | combined | vio | 2.33 ± 0.50 | 4.50 | 1 of 3 | 0.100 ± 0.010 | "
@@ -145,34 +150,20 @@ class OdometrySectionTest(unittest.TestCase):
         self.assertIn("| 25 % | met |", text)
 
 
-class HeldOutOrderTest(unittest.TestCase):
+class HeldOutOrderTest(ResultsDocTest):
     """The CoT ordering target from a hand-made testbed campaign: the row shows the order the
     sets came out in, not the one the paper wants."""
 
-    def setUp(self):
-        import json
-        self.dir = tempfile.TemporaryDirectory()
+    def test_the_row_shows_the_measured_order(self):
         root = os.path.join(self.dir.name, "testbed")
         os.makedirs(os.path.join(root, "runs"))
         cot = {"exteroceptive": (14.22, 0.27), "proprioceptive": (13.83, 0.16),
                "non-adaptive": (35.12, 7.88)}
         sets = {m: {"finished": 3, "attempted": 3, "cot_mean": c, "cot_se": se}
                 for m, (c, se) in cot.items()}
-        with open(os.path.join(root, "experiment.json"), "w", encoding="utf-8") as fh:
-            json.dump({"scenario": "testbed", "baseline": "non-adaptive", "sets": sets}, fh)
-        self.out = os.path.join(self.dir.name, "results.md")
-        with open(self.out, "w", encoding="utf-8") as fh:
-            fh.write(PREVIOUS)
-        self.root = root
-
-    def tearDown(self):
-        self.dir.cleanup()
-
-    def test_the_row_shows_the_measured_order(self):
-        r = run("--testbed", self.root, "--out", self.out)
-        self.assertEqual(r.returncode, 0, r.stderr)
-        with open(self.out, encoding="utf-8") as fh:
-            text = fh.read()
+        self.write_json(os.path.join(root, "experiment.json"),
+                        {"scenario": "testbed", "baseline": "non-adaptive", "sets": sets})
+        text = self.regenerate("--testbed", root)
         self.assertIn("| exteroceptive 14.22 ± 0.27 (SE) > proprioceptive 13.83 ± 0.16 (SE) < "
                       "non-adaptive 35.12 ± 7.88 (SE) | **not met** |", text)
 

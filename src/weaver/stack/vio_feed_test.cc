@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "weaver/common/angles.h"
@@ -25,6 +26,13 @@ struct StandingRobot {
         pixels(static_cast<std::size_t>(robot_model.camera_intrinsics().width *
                                         robot_model.camera_intrinsics().height * 3),
                0) {}
+
+  // A feed over this robot's model, started at its pose.
+  std::unique_ptr<VioFeed> StartFeed(const vio::VioConfig& config) const {
+    auto feed = std::make_unique<VioFeed>(config, robot_model);
+    feed->Start(leg_pose);
+    return feed;
+  }
 
   // Runs until `until` [s], the legs at `leg_speed` forward [m/s]; returns the largest step of
   // the navigation pose between two ticks [m].
@@ -82,8 +90,8 @@ TEST(VioFeedTest, ADivergedWindowStartsAgainOnceWithinTheInterval) {
   StandingRobot robot;
   vio::VioConfig config;
   config.restart_interval = 10.0;
-  VioFeed feed(config, robot.robot_model);
-  feed.Start(robot.leg_pose);
+  const std::unique_ptr<VioFeed> started = robot.StartFeed(config);
+  VioFeed& feed = *started;
   robot.RunUntil(feed, config.restart_interval + 1.0, 0.0);
   ASSERT_EQ(feed.counters().diverged, 0u);
   const double speed = 2.0 * config.estimator.max_speed;
@@ -113,9 +121,7 @@ TEST(VioFeedTest, AnImuSampleHoldsOverThePeriodItWasAveragedOver) {
     StandingRobot run;
     run.yaw_rate = 1.0;
     run.imu_period = period;
-    VioFeed feed(vio::VioConfig{}, run.robot_model);
-    feed.Start(run.leg_pose);
-    run.RunUntil(feed, 1.2, 0.0);
+    run.RunUntil(*run.StartFeed(vio::VioConfig{}), 1.2, 0.0);
     ASSERT_GE(run.frame_yaw_error.size(), 5u);
     double worst = 0.0;
     for (const double e : run.frame_yaw_error) worst = std::max(worst, std::abs(e));
@@ -132,8 +138,8 @@ TEST(VioFeedTest, WithoutRestartsADivergenceIsLost) {
   StandingRobot robot;
   vio::VioConfig config;
   config.restart_interval = 0.0;
-  VioFeed feed(config, robot.robot_model);
-  feed.Start(robot.leg_pose);
+  const std::unique_ptr<VioFeed> started = robot.StartFeed(config);
+  VioFeed& feed = *started;
   robot.RunUntil(feed, 5.0, 2.0 * config.estimator.max_speed);
   ASSERT_GE(feed.counters().diverged, 1u);
   EXPECT_EQ(feed.counters().restarts, 0u);
