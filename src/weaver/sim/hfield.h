@@ -21,6 +21,10 @@ namespace weaver::sim {
 inline constexpr const char* kTerrainHfieldName = "terrain";
 /// Name of the ground material (random-dot texture that gives stereo matching something to see).
 inline constexpr const char* kTerrainMaterialName = "terrain_mat";
+/// Name of the ground texture of kTerrainMaterialName (the rolled copies append "_p<phase>").
+inline constexpr const char* kTerrainTextureName = "terrain_tex";
+/// Side of the square ground texture [texels].
+inline constexpr int kTerrainTextureSize = 512;
 
 /// Where the hfield geom sits in W and how big it is (MuJoCo size attribute).
 struct HfieldPlacement {
@@ -56,38 +60,47 @@ void FillHeightfield(const Terrain& terrain, mjModel* m, int hfield_id);
 // that frustum culling leaves out the tiles out of view; the physics keeps the single hfield.
 // The tiles reproduce the image: every tile sample is a grid sample (same triangles), and MuJoCo
 // maps the 2-D texture in the geom's own frame (s = texrepeat * x / 2 - 1/2 for a heightfield
-// with texuniform), so each tile centre sits a whole texture period (kTexturePeriodX) from the
-// single hfield's centre and the dots continue across the seams. Tiles are a period long (one
-// interval more, overlapping by it, where the grid has an odd number of intervals); the two end
-// tiles run up to a period past the grid's ends with the edge heights continued, as the grid's
-// own margin is. Only there do the images differ: ground instead of the background.
+// with texuniform), so a tile centred a distance d from the single hfield's centre samples the
+// texture shifted by d / kTexturePeriodX of its width. Tiles are a quarter period long
+// (kTexturePhases; one interval more, overlapping by it, where the grid has an odd number of
+// intervals) and centred a whole number of tile lengths from the centre; a tile whose centre is
+// p quarter periods off (p = 1, 2, 3) wears a copy of the texture rolled by p quarters of its
+// width ("terrain_tex_p<p>", filled by FillVisualTerrain), so the dots continue across the seams.
+// The two end tiles run up to a tile past the grid's ends with the edge heights continued, as the
+// grid's own margin is. Only there do the images differ: ground instead of the background.
 
 /// Texture period along x of the terrain material [m]: 2 / texrepeat with texrepeat 1 (see above).
 inline constexpr double kTexturePeriodX = 2.0;
 /// Prefix of the tiles' hfield assets and geoms ("terrain_tile_<k>").
 inline constexpr const char* kTerrainTilePrefix = "terrain_tile_";
+/// Texture phases of the tiles: a tile is kTexturePeriodX / kTexturePhases long where the grid
+/// spacing divides that (else a whole period, one phase). Chosen: 4 (0.5 m tiles), where the
+/// cameras' view (about 2 m ahead, hfield.h above) leaves out most of the tiles; the texture
+/// width (512 texels) divides by it, so each rolled copy is texel-exact.
+inline constexpr int kTexturePhases = 4;
 
 /// One tile of the visual terrain: columns [col_begin, col_begin + cols) of the terrain's grid;
 /// col_begin may be negative and the end past the grid (edge heights continued).
 struct TerrainTile {
   int col_begin = 0;
   int cols = 0;               ///< samples along x
+  int phase = 0;              ///< texture phase in [0, kTexturePhases) (0: terrain_mat itself)
   HfieldPlacement placement;  ///< radius_x from cols; y, z, elevation and base as the single one
 };
 
 /// The tiles covering `hfield`, in order of x (see above). A single tile, the whole grid, when the
-/// period is not a whole number of grid intervals or the grid is shorter than about three periods.
+/// period is not a whole number of grid intervals or the grid is shorter than about three tiles.
 std::vector<TerrainTile> TerrainTiles(const Heightfield& hfield);
 
-/// MJCF `<asset>` children for the tiled visual terrain: TerrainMaterialMjcf() and one hfield per
-/// tile.
+/// MJCF `<asset>` children for the tiled visual terrain: TerrainMaterialMjcf(), the rolled
+/// textures and their materials (phases 1..kTexturePhases-1) and one hfield per tile.
 std::string TerrainTilesAssetMjcf(const Terrain& terrain);
-/// MJCF `<worldbody>` children: one non-colliding hfield geom per tile, material "terrain_mat".
+/// MJCF `<worldbody>` children: one non-colliding hfield geom per tile, with its phase's material.
 std::string TerrainTilesGeomMjcf(const Terrain& terrain);
 
 /// Fills the terrain of a loaded visual model before mjr_makeContext: the single hfield
-/// "terrain" and/or the tiles, whichever the model has. False with *error if one of them does not
-/// have the shape `terrain` gives it.
+/// "terrain" and/or the tiles and their rolled textures, whichever the model has. False with
+/// *error if one of them does not have the shape `terrain` gives it.
 bool FillVisualTerrain(const Terrain& terrain, mjModel* m, std::string* error);
 
 }  // namespace weaver::sim

@@ -359,7 +359,7 @@ segments:
   ASSERT_NE(whole, nullptr) << why;
   auto tiled = MakeOrSkip(VisualMjcf(t, "", true), CameraConfig{}, t, &why);
   ASSERT_NE(tiled, nullptr) << why;
-  // Rig positions along the course, some with a seam in view (seams every 2 m about the grid's
+  // Rig positions along the course, seams in view (every 0.5 m about the grid's
   // centre), the last looking past the grid's end.
   for (double x : {-0.6, 0.4, 1.1, 2.3, 3.2, 4.6}) {
     StereoFrame a;

@@ -400,12 +400,13 @@ std::string TerrainMaterialMjcf() {
   char buf[512];
   // Random light dots on a dark soil colour: enough texture for stereo block matching.
   std::snprintf(buf, sizeof(buf),
-                "<texture name=\"terrain_tex\" type=\"2d\" builtin=\"flat\" width=\"512\" "
-                "height=\"512\" rgb1=\"0.45 0.38 0.3\" rgb2=\"0.45 0.38 0.3\" mark=\"random\" "
+                "<texture name=\"%s\" type=\"2d\" builtin=\"flat\" width=\"%d\" "
+                "height=\"%d\" rgb1=\"0.45 0.38 0.3\" rgb2=\"0.45 0.38 0.3\" mark=\"random\" "
                 "random=\"0.25\" markrgb=\"0.95 0.92 0.85\"/>\n"
-                "<material name=\"%s\" texture=\"terrain_tex\" texrepeat=\"%.3f %.3f\" "
+                "<material name=\"%s\" texture=\"%s\" texrepeat=\"%.3f %.3f\" "
                 "texuniform=\"true\"/>\n",
-                kTerrainMaterialName, 1.0, 1.0);
+                kTerrainTextureName, kTerrainTextureSize, kTerrainTextureSize,
+                kTerrainMaterialName, kTerrainTextureName, 1.0, 1.0);
   return buf;
 }
 

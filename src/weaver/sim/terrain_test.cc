@@ -309,7 +309,7 @@ TEST(Hfield, MujocoRaysHitTerrainHeights) {
 }
 
 // Tiles of the visual terrain: on the grid, a whole texture period apart, covering it all.
-TEST(Hfield, TilesLieOnTheGridAWholeTexturePeriodApart) {
+TEST(Hfield, TilesLieOnTheGridAWholeTexturePhaseApart) {
   for (double spacing : {0.01, 0.02, 0.005}) {
     for (double length : {4.0, 7.33, 8.6}) {
       Heightfield h;
@@ -321,21 +321,27 @@ TEST(Hfield, TilesLieOnTheGridAWholeTexturePeriodApart) {
       const std::vector<TerrainTile> tiles = TerrainTiles(h);
       ASSERT_GE(tiles.size(), 3u) << spacing << " " << length;
       const HfieldPlacement whole = PlaceHeightfield(h);
-      // Covering the grid, running at most a period past its ends.
-      const int period = static_cast<int>(std::lround(kTexturePeriodX / spacing));
+      // Every spacing here divides a quarter period: tiles a quarter period long.
+      const double tile_length = kTexturePeriodX / kTexturePhases;
+      const int step = static_cast<int>(std::lround(tile_length / spacing));
+      // Covering the grid, running at most a tile past its ends.
       const int last = tiles.back().col_begin + tiles.back().cols - 1;
       EXPECT_LE(tiles.front().col_begin, 0);
-      EXPECT_GT(tiles.front().col_begin, -period);
+      EXPECT_GT(tiles.front().col_begin, -step);
       EXPECT_GE(last, h.cols - 1);
-      EXPECT_LT(last, h.cols - 1 + period);
+      EXPECT_LT(last, h.cols - 1 + step);
       for (std::size_t k = 0; k < tiles.size(); ++k) {
         const TerrainTile& tile = tiles[k];
         // Its first sample is grid column col_begin, its last col_begin + cols - 1.
         const double x_first = tile.placement.p_WG.x() - tile.placement.radius_x;
         EXPECT_NEAR(x_first, h.x_min + tile.col_begin * spacing, 1e-9);
         EXPECT_NEAR(2.0 * tile.placement.radius_x, (tile.cols - 1) * spacing, 1e-9);
-        const double periods = (tile.placement.p_WG.x() - whole.p_WG.x()) / kTexturePeriodX;
-        EXPECT_NEAR(periods, std::round(periods), 1e-9);
+        // A whole number of tile lengths from the centre, wearing the texture phase of that
+        // offset: phase p for p quarter periods (mod a period) further along x.
+        const double lengths = (tile.placement.p_WG.x() - whole.p_WG.x()) / tile_length;
+        EXPECT_NEAR(lengths, std::round(lengths), 1e-9);
+        const int j = static_cast<int>(std::lround(lengths));
+        EXPECT_EQ(tile.phase, ((j % kTexturePhases) + kTexturePhases) % kTexturePhases);
         EXPECT_EQ(tile.placement.p_WG.y(), whole.p_WG.y());
         EXPECT_EQ(tile.placement.radius_y, whole.radius_y);
         if (k > 0) {
@@ -343,7 +349,7 @@ TEST(Hfield, TilesLieOnTheGridAWholeTexturePeriodApart) {
           EXPECT_GE(prev_end, tile.col_begin);      // no gap
           EXPECT_LE(prev_end, tile.col_begin + 1);  // at most one interval of overlap
         }
-        EXPECT_LE(std::abs(tile.cols - 1 - period), 1);  // a period long
+        EXPECT_LE(std::abs(tile.cols - 1 - step), 1);  // a tile length long
       }
     }
   }
