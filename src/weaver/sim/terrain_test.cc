@@ -4,6 +4,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -401,6 +402,71 @@ TEST(Hfield, MujocoRaysHitTheSameHeightsOnTheTiles) {
   EXPECT_FALSE(FillVisualTerrain(wrong, m, &error));
   EXPECT_NE(error.find("terrain_tile_0"), std::string::npos) << error;
   mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// Each tile's texture phase p wears the ground texture rolled by p quarters of its width, texel
+// for texel; a copy that is not the ground texture's size is refused with its name.
+TEST(Hfield, TheRolledTexturesAreTheGroundTextureShiftedByTheirPhase) {
+  const Terrain& t = Testbed();
+  const std::string assets = TerrainTilesAssetMjcf(t);
+  const std::string geoms = TerrainTilesGeomMjcf(t);
+  std::string err;
+  mjModel* m = LoadMjcfString(
+      "<mujoco><asset>" + assets + "</asset><worldbody>" + geoms + "</worldbody></mujoco>", &err);
+  ASSERT_NE(m, nullptr) << err;
+  std::string error;
+  ASSERT_TRUE(FillVisualTerrain(t, m, &error)) << error;
+  const int base = mj_name2id(m, mjOBJ_TEXTURE, kTerrainTextureName);
+  ASSERT_GE(base, 0);
+  const int w = m->tex_width[base];
+  const int h = m->tex_height[base];
+  ASSERT_EQ(w, kTerrainTextureSize);
+  const mjtByte* src = m->tex_rgb + m->tex_adr[base];
+  for (int p = 1; p < kTexturePhases; ++p) {
+    const std::string name = std::string(kTerrainTextureName) + "_p" + std::to_string(p);
+    const int id = mj_name2id(m, mjOBJ_TEXTURE, name.c_str());
+    ASSERT_GE(id, 0) << name;
+    const mjtByte* dst = m->tex_rgb + m->tex_adr[id];
+    int mismatches = 0;
+    for (int r = 0; r < h; ++r) {
+      for (int c = 0; c < w; ++c) {
+        const int from = (c + p * w / kTexturePhases) % w;
+        for (int k = 0; k < 3; ++k) {
+          mismatches += dst[3 * (r * w + c) + k] != src[3 * (r * w + from) + k];
+        }
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << name;
+    // Not the texture itself: the random dots do not repeat after a quarter of the width.
+    EXPECT_NE(std::memcmp(dst, src, static_cast<std::size_t>(3 * w * h)), 0) << name;
+  }
+  // Every tile wears its phase's material.
+  const std::vector<TerrainTile> tiles = TerrainTiles(t.hfield);
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, (kTerrainTilePrefix + std::to_string(k)).c_str());
+    ASSERT_GE(g, 0);
+    const std::string material = mj_id2name(m, mjOBJ_MATERIAL, m->geom_matid[g]);
+    const std::string want = tiles[k].phase == 0
+                                 ? std::string(kTerrainMaterialName)
+                                 : std::string(kTerrainMaterialName) + "_p" +
+                                       std::to_string(tiles[k].phase);
+    EXPECT_EQ(material, want) << "tile " << k;
+  }
+  mj_deleteModel(m);
+
+  // A rolled copy of another size is refused, naming it.
+  std::string small = assets;
+  const std::string full = "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"512\" height=\"512\"";
+  const std::size_t at = small.find(full);
+  ASSERT_NE(at, std::string::npos) << small.substr(0, 600);
+  small.replace(at, full.size(),
+                "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"256\" height=\"256\"");
+  m = LoadMjcfString(
+      "<mujoco><asset>" + small + "</asset><worldbody>" + geoms + "</worldbody></mujoco>", &err);
+  ASSERT_NE(m, nullptr) << err;
+  EXPECT_FALSE(FillVisualTerrain(t, m, &error));
+  EXPECT_NE(error.find("terrain_tex_p1"), std::string::npos) << error;
   mj_deleteModel(m);
 }
 
