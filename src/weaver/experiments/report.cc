@@ -304,11 +304,25 @@ std::string CriteriaTables(const nlohmann::json& j, const std::vector<std::strin
   std::string html;
   for (const auto& mode : modes) {
     if (!j["reductions"].contains(mode)) continue;
+    const auto& r = j["reductions"][mode]["segments"];
     html += "<h2>Performance criteria: " + HtmlEscape(mode) + " vs " + HtmlEscape(baseline) +
-            " (Tables 3/4 style)</h2><table><tr><th>segment</th><th>CoT reduction [%]</th>"
+            " (Tables 3/4 style)</h2>";
+    // The criteria are means over finished runs (the paper's traversals); say so instead of
+    // drawing a table of dashes when a set has none.
+    bool any = false;
+    for (const auto& seg : segments) {
+      any = any || (r.contains(seg.name) && r[seg.name]["cot_pct"].is_number());
+    }
+    if (!any) {
+      html += "<p>Not computed: the criteria compare finished runs, as the paper's traversals, and " +
+              HtmlEscape(mode) + " or " + HtmlEscape(baseline) +
+              " has none. Where there is one, the table of segments crossed compares every run "
+              "that crossed a segment.</p>";
+      continue;
+    }
+    html += "<table><tr><th>segment</th><th>CoT reduction [%]</th>"
             "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
     for (const auto& seg : segments) {
-      const auto& r = j["reductions"][mode]["segments"];
       if (!r.contains(seg.name)) continue;
       html += "<tr><td>" + HtmlEscape(seg.name) + "</td><td>" +
               Fmt(NumOrNaN(r[seg.name]["cot_pct"])) + "</td><td>" +

@@ -69,6 +69,8 @@ TEST(ReportTest, HtmlIsSelfContainedAndHasTablesAndFigures) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("<ellipse"), std::string::npos);
   EXPECT_NE(html.find("Tables 3/4 style"), std::string::npos);
+  EXPECT_NE(html.find("<th>CoT reduction [%]</th>"), std::string::npos);  // finished runs: a table
+  EXPECT_EQ(html.find("Not computed: the criteria"), std::string::npos);
   EXPECT_NE(html.find("odometry: ground-truth pose"), std::string::npos);
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));  // no external refs
   EXPECT_EQ(html.find("<script"), std::string::npos);
@@ -147,6 +149,9 @@ TEST(ReportTest, SlopeExperimentShowsItsTableAndBothFigures) {
   EXPECT_NE(html.find("30 deg: alignment |a.g|"), std::string::npos);
   EXPECT_NE(html.find("id='force-ellipsoid-drawing'"), std::string::npos);
   EXPECT_NE(html.find("Leg LM (paper leg 2)"), std::string::npos);  // the one analysed
+  // No run finished: the Tables 3/4 criteria say why they are missing instead of dashes.
+  EXPECT_NE(html.find("Not computed: the criteria compare finished runs"), std::string::npos);
+  EXPECT_EQ(html.find("<th>CoT reduction [%]</th>"), std::string::npos);
 }
 
 TEST(ReportTest, LinksViewersShowsPicturesAndProfile) {
