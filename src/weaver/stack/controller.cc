@@ -492,12 +492,14 @@ const perception::ExteroceptiveResult& Controller::ProcessStereoFrame(const Ster
   if (data_.safe_stop) return last_frame_;
   if (!supervisor_.OnStereoFrame(frame.stamp, data_.t)) {
     ++faults_.stereo_frozen;  // a stuck camera: the same pair again, not entered in the map
+    if (vio_feed_) ProcessVioBlindFrame(data_.t);  // the frame's own stamp did not advance
     return last_frame_;
   }
   if (frame.left == nullptr || frame.right == nullptr || frame.width != k.width ||
       frame.height != k.height) {
     ++faults_.stereo_rejected;
     ++faults_.stereo_invalid;
+    if (vio_feed_) ProcessVioBlindFrame(data_.t);
     last_frame_ = perception::ExteroceptiveResult{};
     supervisor_.OnStereoResult(false, data_.t);
     return last_frame_;
@@ -524,6 +526,17 @@ const vio::VioCounters* Controller::vio_counters() const {
 // into the fault list.
 void Controller::ProcessVioFrame(const StereoFrame& frame) {
   vio_feed_->Frame(frame, leg_odometry_.estimate());
+  CopyVioCounters();
+}
+
+// A frame period without a usable pair (frozen, wrong size): a blind keyframe, so that the
+// window never bridges the gap on the IMU alone (a 10 s freeze so bridged drifted 27 %).
+void Controller::ProcessVioBlindFrame(double stamp) {
+  vio_feed_->BlindFrame(stamp, leg_odometry_.estimate());
+  CopyVioCounters();
+}
+
+void Controller::CopyVioCounters() {
   const vio::VioCounters& c = vio_feed_->counters();
   faults_.vio_frames = c.frames;
   faults_.vio_blind_frames = c.blind_frames;

@@ -308,6 +308,8 @@ class Controller {
   void EstimatePose(const Measurements& m, double dt);
   void EstimateVioPose(const Measurements& m, bool leg_support, double dt);
   void ProcessVioFrame(const StereoFrame& frame);
+  void ProcessVioBlindFrame(double stamp);
+  void CopyVioCounters();
   void Assess();
   void Navigate();
   void Perceive();

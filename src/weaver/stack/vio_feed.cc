@@ -124,13 +124,11 @@ bool VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
 // The navigation pose of the frame's tick (the anchor's correction in use over the legs' pose),
 // moving at the legs' velocity when they gave one at this frame within the divergence speed
 // (at rest otherwise), with the biases of the last frame that did not diverge.
-void VioFeed::Restart(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose,
-                      bool legs_fresh) {
-  if (config_.restart_interval <= 0.0 || frame.stamp - last_start_ < config_.restart_interval)
-    return;
+void VioFeed::Restart(double stamp, const estimation::PoseEstimate& leg_pose, bool legs_fresh) {
+  if (config_.restart_interval <= 0.0 || stamp - last_start_ < config_.restart_interval) return;
   const estimation::PoseEstimate nav = estimation::ApplyCorrection(anchor_.correction(), leg_pose);
   vio::NavState s;
-  s.stamp = frame.stamp;
+  s.stamp = stamp;
   s.p_WB = nav.p_WB;
   s.q_WB = QuaternionOf(nav);
   if (legs_fresh && last_leg_velocity_.v_WB_B.norm() < config_.estimator.max_speed)
@@ -139,7 +137,7 @@ void VioFeed::Restart(const StereoFrame& frame, const estimation::PoseEstimate& 
   s.accel_bias = odometry_->state().accel_bias;
   odometry_->Restart(s);
   anchor_.Relink();
-  last_start_ = frame.stamp;
+  last_start_ = stamp;
 }
 
 bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose) {
@@ -160,10 +158,21 @@ bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& le
     cv::flip(buffers_->left, buffers_->left, 0);
     cv::flip(buffers_->right, buffers_->right, 0);
   }
-  const vio::EstimatorStatus status =
-      odometry_->ProcessFrame(buffers_->left, buffers_->right, frame.stamp);
+  return ProcessGray(buffers_->left, buffers_->right, frame.stamp, leg_pose, legs_fresh);
+}
+
+bool VioFeed::BlindFrame(double stamp, const estimation::PoseEstimate& leg_pose) {
+  if (!started_) return false;
+  const bool legs_fresh = QueueLegVelocity(leg_pose);
+  // Empty images: the tracker finds nothing, and the window's keyframe has the IMU and the legs.
+  return ProcessGray(cv::Mat(), cv::Mat(), stamp, leg_pose, legs_fresh);
+}
+
+bool VioFeed::ProcessGray(const cv::Mat& left, const cv::Mat& right, double stamp,
+                          const estimation::PoseEstimate& leg_pose, bool legs_fresh) {
+  const vio::EstimatorStatus status = odometry_->ProcessFrame(left, right, stamp);
   if (status == vio::EstimatorStatus::kDiverged) {
-    Restart(frame, leg_pose, legs_fresh);
+    Restart(stamp, leg_pose, legs_fresh);
     return false;
   }
   if (status == vio::EstimatorStatus::kNotInitialized ||
@@ -180,7 +189,7 @@ bool VioFeed::Frame(const StereoFrame& frame, const estimation::PoseEstimate& le
   estimation::PoseEstimate fix = leg_pose;
   fix.p_WB = s.p_WB;
   fix.yaw = ToRollPitchYaw(s.q_WB.toRotationMatrix()).yaw;
-  fix.stamp = frame.stamp;
+  fix.stamp = stamp;
   return anchor_.Correct(leg_pose, fix);
 }
 

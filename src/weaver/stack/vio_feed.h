@@ -34,6 +34,10 @@
 #include "weaver/vio/vio_config.h"
 #include "weaver/vio/vio_types.h"
 
+namespace cv {
+class Mat;
+}  // namespace cv
+
 namespace weaver::vio {
 class VisualInertialOdometry;
 struct VioCounters;
@@ -61,6 +65,10 @@ class VioFeed {
   /// One stereo frame (camera rate), taken at the tick whose leg-inertial pose is `leg_pose`.
   /// Returns whether the frame was used.
   bool Frame(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose);
+  /// A frame period whose pair is unusable (a frozen camera, a wrong size): the window takes a
+  /// keyframe at `stamp` on the IMU and the legs alone, as for a camera that sees nothing, so
+  /// that it never has to bridge a long gap with the IMU. Returns whether the pose was corrected.
+  bool BlindFrame(double stamp, const estimation::PoseEstimate& leg_pose);
 
   /// Health at robot time t.
   vio::VioHealth health(double t) const;
@@ -98,8 +106,12 @@ class VioFeed {
   /// Queues the legs' velocity over the period ending at the newest tick, when they supported
   /// all of it; `leg_pose` is that tick's pose. Returns whether one was queued.
   bool QueueLegVelocity(const estimation::PoseEstimate& leg_pose);
-  /// After a divergence at `frame`, taken at the tick whose leg-inertial pose is `leg_pose`.
-  void Restart(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose, bool legs_fresh);
+  /// After a divergence at `stamp`, taken at the tick whose leg-inertial pose is `leg_pose`.
+  void Restart(double stamp, const estimation::PoseEstimate& leg_pose, bool legs_fresh);
+  /// The window's frame at `stamp` (gray images; empty ones: a blind frame) and what follows
+  /// from its status: restart, relink or correction. Returns whether the pose was corrected.
+  bool ProcessGray(const cv::Mat& left, const cv::Mat& right, double stamp,
+                   const estimation::PoseEstimate& leg_pose, bool legs_fresh);
 
   std::array<LegSample, kLegHistory> leg_history_{};
   int leg_newest_ = -1;  ///< index of the newest sample

@@ -44,7 +44,7 @@ struct StandingRobot {
       m.imu.stamp = now;
       m.imu.period = imu_period;
       m.imu.count = ++imu_count;
-      m.imu.f_I = Vec3(0.0, 0.0, kGravity);
+      m.imu.f_I = Vec3(0.0, 0.0, kGravity) + accel_bias;
       // The sample is the mean rate over (t - kDt, t]: the yaw rate while it lies in the turn.
       const bool turning = now > kTurnStart + 1e-9 && now < kTurnEnd + 1e-9;
       m.imu.omega_I = Vec3(0.0, 0.0, turning ? yaw_rate : 0.0);
@@ -54,7 +54,9 @@ struct StandingRobot {
       const estimation::PoseEstimate nav = feed.Tick(m, leg_pose, true, kDt);
       if (now > kDt) largest_step = std::max(largest_step, (nav.p_WB - last_nav).norm());
       last_nav = nav.p_WB;
-      if (++ticks % 20 == 0) {  // 5 Hz camera
+      if (++ticks % 20 == 0 && camera == Camera::kBlindFrames) {
+        feed.BlindFrame(now, leg_pose);
+      } else if (ticks % 20 == 0 && camera == Camera::kBlank) {  // 5 Hz camera
         StereoFrame frame;
         frame.left = frame.right = pixels.data();
         frame.width = robot_model.camera_intrinsics().width;
@@ -68,6 +70,11 @@ struct StandingRobot {
     return largest_step;
   }
 
+  // What reaches the feed every fifth of a second: a blank pair, a blind frame period (a frozen
+  // or unusable camera, VioFeed::BlindFrame), or nothing.
+  enum class Camera { kBlank, kBlindFrames, kNone };
+  Camera camera = Camera::kBlank;
+  Vec3 accel_bias = Vec3::Zero();            // added to the accelerometer [m/s^2]
   static constexpr double kTurnStart = 0.2;  // [s]
   static constexpr double kTurnEnd = 0.7;    // [s]
   double yaw_rate = 0.0;                     // during the turn [rad/s]
@@ -110,6 +117,38 @@ TEST(VioFeedTest, ADivergedWindowStartsAgainOnceWithinTheInterval) {
   // The pose the path follower sees never jumped: it moves with the legs (0.1 m per tick) and
   // the anchor's glide, whatever the window did.
   EXPECT_LT(step, 1.5 * speed * StandingRobot::kDt);
+}
+
+// A standing robot whose camera gives 10 s without a usable pair, while its accelerometer
+// starts to read 0.05 m/s^2 forward that the window has not learned. Fed a blind frame period
+// every fifth of a second, the window keeps taking keyframes on the IMU and the legs (which say:
+// standing) and stays put; fed nothing, it bridges the 10 s on the IMU alone when frames come
+// back, and the bias carries it away (up to 0.5 * 0.05 * 10^2 = 2.5 m).
+TEST(VioFeedTest, BlindFramePeriodsKeepTheWindowOffTheImuAlone) {
+  double moved[2] = {0.0, 0.0};
+  for (const StandingRobot::Camera gap :
+       {StandingRobot::Camera::kBlindFrames, StandingRobot::Camera::kNone}) {
+    StandingRobot robot;
+    const std::unique_ptr<VioFeed> started = robot.StartFeed(vio::VioConfig{});
+    VioFeed& feed = *started;
+    robot.RunUntil(feed, 2.0, 0.0);
+    const Vec3 before = feed.odometry_state().p_WB;
+    const std::uint64_t frames = feed.counters().frames;
+    robot.camera = gap;
+    robot.accel_bias = Vec3(0.05, 0.0, 0.0);
+    robot.RunUntil(feed, 12.0, 0.0);
+    robot.camera = StandingRobot::Camera::kBlank;
+    robot.RunUntil(feed, 12.5, 0.0);
+    moved[gap == StandingRobot::Camera::kNone] = (feed.odometry_state().p_WB - before).norm();
+    if (gap == StandingRobot::Camera::kBlindFrames) {
+      EXPECT_GE(feed.counters().frames, frames + 50u);  // one keyframe per frame period
+      EXPECT_GE(feed.counters().blind_frames, 50u);
+    }
+  }
+  std::printf("[ vio ] after a 10 s gap: %.3f m with blind frame periods, %.3f m without frames\n",
+              moved[0], moved[1]);
+  EXPECT_LT(moved[0], 0.05) << "blind frame periods";
+  EXPECT_GT(moved[1], 0.5) << "nothing for 10 s";
 }
 
 // A turn of 1 rad/s from 0.2 to 0.7 s, standing, blind: the frames at 0.39 and 0.59 s fall
