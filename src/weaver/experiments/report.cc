@@ -314,14 +314,16 @@ std::string CriteriaTables(const nlohmann::json& j, const std::vector<std::strin
       any = any || (r.contains(seg.name) && r[seg.name]["cot_pct"].is_number());
     }
     if (!any) {
-      html += "<p>Not computed: the criteria compare finished runs, as the paper's traversals, and " +
-              HtmlEscape(mode) + " or " + HtmlEscape(baseline) +
-              " has none. Where there is one, the table of segments crossed compares every run "
-              "that crossed a segment.</p>";
+      html +=
+          "<p>Not computed: the criteria compare finished runs, as the paper's traversals, and " +
+          HtmlEscape(mode) + " or " + HtmlEscape(baseline) +
+          " has none. Where there is one, the table of segments crossed compares every run "
+          "that crossed a segment.</p>";
       continue;
     }
-    html += "<table><tr><th>segment</th><th>CoT reduction [%]</th>"
-            "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
+    html +=
+        "<table><tr><th>segment</th><th>CoT reduction [%]</th>"
+        "<th>S<sub>roll</sub> [%]</th><th>S<sub>pitch</sub> [%]</th></tr>";
     for (const auto& seg : segments) {
       if (!r.contains(seg.name)) continue;
       html += "<tr><td>" + HtmlEscape(seg.name) + "</td><td>" +

@@ -69,8 +69,10 @@ void FillHeightfield(const Terrain& terrain, mjModel* m, int hfield_id);
 // The two end tiles run up to a tile past the grid's ends with the edge heights continued, as the
 // grid's own margin is. Only there do the images differ: ground instead of the background.
 
-/// Texture period along x of the terrain material [m]: 2 / texrepeat with texrepeat 1 (see above).
-inline constexpr double kTexturePeriodX = 2.0;
+/// texrepeat of the terrain materials (the ground's and its rolled copies') [-].
+inline constexpr double kTerrainTexRepeat = 1.0;
+/// Texture period along x of the terrain material [m]: 2 / texrepeat (see above).
+inline constexpr double kTexturePeriodX = 2.0 / kTerrainTexRepeat;
 /// Prefix of the tiles' hfield assets and geoms ("terrain_tile_<k>").
 inline constexpr const char* kTerrainTilePrefix = "terrain_tile_";
 /// Texture phases of the tiles: a tile is kTexturePeriodX / kTexturePhases long where the grid

@@ -405,8 +405,8 @@ std::string TerrainMaterialMjcf() {
                 "random=\"0.25\" markrgb=\"0.95 0.92 0.85\"/>\n"
                 "<material name=\"%s\" texture=\"%s\" texrepeat=\"%.3f %.3f\" "
                 "texuniform=\"true\"/>\n",
-                kTerrainTextureName, kTerrainTextureSize, kTerrainTextureSize,
-                kTerrainMaterialName, kTerrainTextureName, 1.0, 1.0);
+                kTerrainTextureName, kTerrainTextureSize, kTerrainTextureSize, kTerrainMaterialName,
+                kTerrainTextureName, kTerrainTexRepeat, kTerrainTexRepeat);
   return buf;
 }
 

@@ -447,21 +447,22 @@ TEST(Hfield, TheRolledTexturesAreTheGroundTextureShiftedByTheirPhase) {
     const int g = mj_name2id(m, mjOBJ_GEOM, (kTerrainTilePrefix + std::to_string(k)).c_str());
     ASSERT_GE(g, 0);
     const std::string material = mj_id2name(m, mjOBJ_MATERIAL, m->geom_matid[g]);
-    const std::string want = tiles[k].phase == 0
-                                 ? std::string(kTerrainMaterialName)
-                                 : std::string(kTerrainMaterialName) + "_p" +
-                                       std::to_string(tiles[k].phase);
+    const std::string want = tiles[k].phase == 0 ? std::string(kTerrainMaterialName)
+                                                 : std::string(kTerrainMaterialName) + "_p" +
+                                                       std::to_string(tiles[k].phase);
     EXPECT_EQ(material, want) << "tile " << k;
   }
   mj_deleteModel(m);
 
   // A rolled copy of another size is refused, naming it.
   std::string small = assets;
-  const std::string full = "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"512\" height=\"512\"";
+  const std::string full =
+      "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"512\" height=\"512\"";
   const std::size_t at = small.find(full);
   ASSERT_NE(at, std::string::npos) << small.substr(0, 600);
-  small.replace(at, full.size(),
-                "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"256\" height=\"256\"");
+  small.replace(
+      at, full.size(),
+      "name=\"terrain_tex_p1\" type=\"2d\" builtin=\"flat\" width=\"256\" height=\"256\"");
   m = LoadMjcfString(
       "<mujoco><asset>" + small + "</asset><worldbody>" + geoms + "</worldbody></mujoco>", &err);
   ASSERT_NE(m, nullptr) << err;

@@ -86,9 +86,11 @@ std::string TerrainTilesAssetMjcf(const Terrain& terrain) {
     std::snprintf(buf, sizeof(buf),
                   "<texture name=\"%s\" type=\"2d\" builtin=\"flat\" width=\"%d\" "
                   "height=\"%d\" rgb1=\"0 0 0\" rgb2=\"0 0 0\"/>\n"
-                  "<material name=\"%s\" texture=\"%s\" texrepeat=\"1 1\" texuniform=\"true\"/>\n",
+                  "<material name=\"%s\" texture=\"%s\" texrepeat=\"%.3f %.3f\" "
+                  "texuniform=\"true\"/>\n",
                   PhaseTextureName(p).c_str(), kTerrainTextureSize, kTerrainTextureSize,
-                  PhaseMaterialName(p).c_str(), PhaseTextureName(p).c_str());
+                  PhaseMaterialName(p).c_str(), PhaseTextureName(p).c_str(), kTerrainTexRepeat,
+                  kTerrainTexRepeat);
     xml += buf;
   }
   for (std::size_t k = 0; k < tiles.size(); ++k) {
