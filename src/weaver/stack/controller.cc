@@ -147,6 +147,8 @@ ControllerStatus Controller::Update(const Measurements& m, double dt) {
     } else {
       ++faults_.nan_rejected;
     }
+    // The odometry integrates the IMU through a glitch on the joints (the legs skip the tick).
+    if (vio_feed_ && decision.imu_usable) vio_feed_->QueueImu(m.imu);
     return ControllerStatus::kRejected;  // hold the last goals
   }
   data_.camera_fallback = decision.camera_fallback;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <new>
 #include <utility>
@@ -473,6 +474,36 @@ TEST(ControllerVioTest, EveryFrameGetsTheLegsVelocityOverThePeriodEndingAtIt) {
   ASSERT_NE(c.vio_counters(), nullptr);
   EXPECT_EQ(c.vio_counters()->frames, 20u);
   EXPECT_EQ(c.vio_counters()->leg_factor_frames, 20u);
+}
+
+// A NaN on one joint rejects the tick (the goals are held), but the IMU's samples of those
+// ticks still reach the odometry: on the grass course four samples lost to a 0.03 s glitch, in
+// the robot's hard stop as it held its goals, set the window's velocity off by about 0.2 m/s and
+// it diverged within 5 s (the fault campaign's nan_glitch, session 19).
+TEST(ControllerVioTest, AGlitchOnTheJointsDoesNotCutTheImuStream) {
+  StackConfig config;
+  config.controller.odometry = estimation::OdometrySource::kVio;
+  const model::RobotModel model(config.robot, model::CameraConfig{});
+  Controller c(config, model);
+  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
+  KinematicRobot robot;
+  robot.m.joints.q = c.standing_goals();
+  robot.m.external_pose.available = true;
+  robot.m.imu.stamp = 0.0;
+  robot.m.joints.stamp = {0.0, 0.0};
+  robot.m.imu.f_I = Vec3(0.0, 0.0, kGravity);
+  int rejected = 0;
+  for (int i = 0; i < 100; ++i) {
+    ++robot.m.imu.count;
+    Measurements m = robot.m;
+    if (i >= 50 && i < 54) m.joints.q[3] = std::numeric_limits<double>::quiet_NaN();
+    if (i >= 60 && i < 62) m.imu.f_I.x() = std::numeric_limits<double>::quiet_NaN();
+    if (c.Update(m, kDt) == ControllerStatus::kRejected) ++rejected;
+    robot.Advance(c);
+  }
+  EXPECT_EQ(rejected, 4);  // a non-finite acceleration alone rejects nothing
+  ASSERT_NE(c.vio_counters(), nullptr);
+  EXPECT_EQ(c.vio_counters()->imu_queued, 98u);  // all but the two non-finite samples
 }
 
 }  // namespace

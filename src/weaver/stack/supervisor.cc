@@ -128,6 +128,7 @@ bool Supervisor::ReadingsUsable(const Measurements& m) {
   const ImuSample& imu = m.imu;
   bool finite = std::isfinite(m.t) && imu.q_WI.coeffs().allFinite() && imu.omega_I.allFinite();
   bool in_range = imu.omega_I.cwiseAbs().maxCoeff() <= kGyroRange;
+  decision_.imu_usable = finite && in_range && imu.f_I.allFinite();
   int where = -1;
   for (int i = 0; i < kNumJoints; ++i) {
     const double q = m.joints.q[static_cast<std::size_t>(i)];

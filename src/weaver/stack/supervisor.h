@@ -38,6 +38,9 @@ struct SupervisorDecision {
   bool gyro_from_attitude = false;          ///< replace the gyro by the attitude's rate
   Vec3 omega_from_attitude = Vec3::Zero();  ///< body rate from successive attitudes [rad/s]
   bool safe_stop = false;                   ///< sit down and turn torque off (latched)
+  /// The IMU's sample is finite and in range: the odometry integrates it even on a rejected
+  /// tick (a glitch on a joint bus must not cut the IMU stream).
+  bool imu_usable = false;
 };
 
 /// Capacity of the event log.

@@ -76,12 +76,7 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
 estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
                                        const estimation::PoseEstimate& leg_pose, bool support,
                                        double dt) {
-  if (m.imu.count != imu_count_ && m.imu.omega_I.allFinite() && m.imu.f_I.allFinite()) {
-    imu_count_ = m.imu.count;
-    // The odometry holds a sample from its stamp to the next one's: the start of the period
-    // the device averaged it over.
-    odometry_->QueueImu(vio::ImuMeasurement{m.imu.stamp - m.imu.period, m.imu.omega_I, m.imu.f_I});
-  }
+  QueueImu(m.imu);
   // One sample per instant of the leg odometry (its stamp: the buses' common instant, up to a
   // bus period behind the tick), so that the legs' velocity is timed as the feet were read.
   const LegSample& newest = leg_history_[static_cast<std::size_t>(leg_newest_)];
@@ -92,6 +87,14 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
     leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
   }
   return anchor_.Apply(leg_pose, dt);
+}
+
+void VioFeed::QueueImu(const ImuSample& imu) {
+  if (imu.count == imu_count_ || !imu.omega_I.allFinite() || !imu.f_I.allFinite()) return;
+  imu_count_ = imu.count;
+  // The odometry holds a sample from its stamp to the next one's: the start of the period the
+  // device averaged it over.
+  odometry_->QueueImu(vio::ImuMeasurement{imu.stamp - imu.period, imu.omega_I, imu.f_I});
 }
 
 // The stance legs' velocity over the period ending at the newest tick, in B of that tick: yaw

@@ -59,9 +59,13 @@ class VioFeed {
   /// One tick: queues the IMU and keeps the leg-inertial pose `leg_pose` (a new sample only
   /// when its stamp, the instant the feet were read at, advanced); returns the navigation pose.
   /// `support`: the leg odometry's last step had a stance foot at both of its instants (its
-  /// displacement is a measurement).
+  /// displacement is a measurement). The odometry gets the device's gyro even where the
+  /// supervisor replaced it for the controller (docs/vio.md, "A glitch on the joints").
   estimation::PoseEstimate Tick(const Measurements& m, const estimation::PoseEstimate& leg_pose,
                                 bool support, double dt);
+  /// Queues the IMU's sample alone (when a new one arrived and is finite): also for a tick
+  /// whose joint readings were rejected, so that the odometry's IMU stream has no gap.
+  void QueueImu(const ImuSample& imu);
   /// One stereo frame (camera rate), taken at the tick whose leg-inertial pose is `leg_pose`.
   /// Returns whether the frame was used.
   bool Frame(const StereoFrame& frame, const estimation::PoseEstimate& leg_pose);

@@ -91,6 +91,7 @@ struct VioCounters {
   std::uint64_t diverged = 0;           ///< frames the estimator judged diverged
   std::uint64_t leg_disagreements = 0;  ///< of those, the window disagreeing with the legs
   std::uint64_t restarts = 0;           ///< Restart calls after a divergence
+  std::uint64_t imu_queued = 0;         ///< IMU samples queued
   std::uint64_t imu_dropped = 0;        ///< IMU samples lost to a full ring
   std::uint64_t legs_dropped = 0;       ///< leg velocities lost to a full ring
   std::uint64_t tracking_losses = 0;    ///< transitions from tracking to blind

@@ -70,6 +70,7 @@ void VisualInertialOdometry::QueueImu(const ImuMeasurement& m) {
   }
   imu_ring_[static_cast<std::size_t>((imu_head_ + imu_size_) % kImuRing)] = m;
   ++imu_size_;
+  ++counters_.imu_queued;
 }
 
 void VisualInertialOdometry::QueueLegVelocity(const LegVelocity& v) {
