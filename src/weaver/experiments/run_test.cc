@@ -62,9 +62,10 @@ TEST(RunTest, NavigatesOnTheVisualInertialOdometryWithLittleDrift) {
   EXPECT_GE(f.frames, 90u);
   EXPECT_LT(f.blind_frames, f.frames / 10);
   // Most keyframes carry the legs' velocity: all but those whose 0.1 s had a tick without a
-  // loaded stance foot (about one in six here, 0.83 measured; before the velocity was taken
-  // over the period ending at the frame, one in fifteen had it).
-  EXPECT_GT(f.leg_factor_share, 0.7);
+  // loaded stance foot or whose loaded stance feet carried less than half the weight on
+  // average (vio.leg_min_support: 0.63 measured here; 0.83 before that gate; before the
+  // velocity was taken over the period ending at the frame, one in fifteen had it).
+  EXPECT_GT(f.leg_factor_share, 0.5);
   EXPECT_GT(f.leg_velocity_checked, 50u);  // compared against the truth (the next test)
   EXPECT_GT(f.features, 100.0);
   EXPECT_GT(f.tracked, 0.5 * f.features);

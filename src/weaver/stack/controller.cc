@@ -243,9 +243,12 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
     const Vec3 up_B =
         FromRollPitchYaw(RollPitchYaw{data_.roll, data_.pitch, 0.0}).row(2).transpose();
     const double load_min = config_.controller.stance_load_min;
+    double stance_load = 0.0;  // [N] vertical, on the loaded stance feet
     for (LegId leg : kAllLegs) {
-      const bool loaded = load_min <= 0.0 || up_B.dot(data_.legs[leg].F_B) >= load_min;
+      const double load = up_B.dot(data_.legs[leg].F_B);
+      const bool loaded = load_min <= 0.0 || load >= load_min;
       data_.contact[leg] = data_.stance[leg] && loaded;
+      if (data_.contact[leg]) stance_load += std::max(0.0, load);
       feet.stamp[Idx(leg)] = m.joints.stamp[static_cast<std::size_t>(BusOf(leg))];
       feet.p_BF[Idx(leg)] = data_.legs[leg].p_BF;
       feet.loaded[Idx(leg)] = loaded;
@@ -257,14 +260,19 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
     const bool aligned = aligned_feet_.Update(feet, &lm);
     if (aligned) status = leg_odometry_.Update(lm);
     if (leg_odometry_.estimate().valid) data_.pose = leg_odometry_.estimate();
-    if (vio_feed_) EstimateVioPose(m, status == estimation::LegOdometryStatus::kUpdated, dt);
+    if (vio_feed_) {
+      // The share of the robot's weight on the loaded stance feet.
+      const double carried = stance_load / (model_.total_mass() * kGravity);
+      EstimateVioPose(m, status == estimation::LegOdometryStatus::kUpdated, carried, dt);
+    }
   }
   if (!data_.pose.valid) ++faults_.invalid_pose;
 }
 
 // VIO: the navigation pose, the odometry's health, and a safe stop when it is lost.
-void Controller::EstimateVioPose(const Measurements& m, bool leg_support, double dt) {
-  data_.pose = vio_feed_->Tick(m, leg_odometry_.estimate(), leg_support, dt);
+void Controller::EstimateVioPose(const Measurements& m, bool leg_support, double carried,
+                                 double dt) {
+  data_.pose = vio_feed_->Tick(m, leg_odometry_.estimate(), leg_support, carried, dt);
   const vio::VioHealth health = vio_feed_->health(m.t);
   data_.vio_health = static_cast<std::uint8_t>(health);
   if (health == vio::VioHealth::kBlind) ++faults_.vio_blind_ticks;

@@ -306,7 +306,7 @@ class Controller {
   void SafeStop(double t);
   void Estimate(const Measurements& m, double dt);
   void EstimatePose(const Measurements& m, double dt);
-  void EstimateVioPose(const Measurements& m, bool leg_support, double dt);
+  void EstimateVioPose(const Measurements& m, bool leg_support, double carried, double dt);
   void ProcessVioFrame(const StereoFrame& frame);
   void ProcessVioBlindFrame(double stamp);
   void CopyVioCounters();

@@ -67,7 +67,7 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
   odometry_->Initialize(s);
   anchor_.Reset();
   last_start_ = start.stamp;
-  leg_history_[0] = LegSample{start.stamp, start.p_WB, false};
+  leg_history_[0] = LegSample{start.stamp, start.p_WB, false, 0.0};
   leg_newest_ = 0;
   leg_samples_ = 1;
   started_ = true;
@@ -75,7 +75,7 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
 
 estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
                                        const estimation::PoseEstimate& leg_pose, bool support,
-                                       double dt) {
+                                       double carried, double dt) {
   QueueImu(m.imu);
   // One sample per instant of the leg odometry (its stamp: the buses' common instant, up to a
   // bus period behind the tick), so that the legs' velocity is timed as the feet were read.
@@ -83,7 +83,7 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
   if (leg_pose.stamp > newest.t) {
     leg_newest_ = (leg_newest_ + 1) % kLegHistory;
     leg_history_[static_cast<std::size_t>(leg_newest_)] =
-        LegSample{leg_pose.stamp, leg_pose.p_WB, support};
+        LegSample{leg_pose.stamp, leg_pose.p_WB, support, carried};
     leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
   }
   return anchor_.Apply(leg_pose, dt);
@@ -99,18 +99,26 @@ void VioFeed::QueueImu(const ImuSample& imu) {
 
 // The stance legs' velocity over the period ending at the newest tick, in B of that tick: yaw
 // errors of the leg-inertial pose cancel (the same attitude rotated the displacement into W).
-// Only periods the legs supported throughout are measurements (no flight, no slip guess).
+// Only periods the legs supported throughout are measurements (no flight), and only those in
+// which the loaded stance feet carried most of the weight (vio.leg_min_support: no sliding on
+// lightly loaded feet).
 bool VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
   if (leg_samples_ == 0) return false;
   const LegSample& newest = leg_history_[static_cast<std::size_t>(leg_newest_)];
+  double carried = 0.0;
   for (int k = 0; k + 1 < leg_samples_; ++k) {
     const LegSample& later =
         leg_history_[static_cast<std::size_t>((leg_newest_ - k + kLegHistory) % kLegHistory)];
     if (!later.support) return false;
+    carried += later.carried;
     const LegSample& start =
         leg_history_[static_cast<std::size_t>((leg_newest_ - k - 1 + kLegHistory) % kLegHistory)];
     const double span = newest.t - start.t;
     if (span + 1e-9 < config_.leg_velocity_period) continue;
+    if (carried < config_.leg_min_support * static_cast<double>(k + 1)) {
+      ++leg_velocities_unsupported_;
+      return false;
+    }
     vio::LegVelocity v;
     v.stamp = newest.t - 0.5 * span;
     v.span = span;

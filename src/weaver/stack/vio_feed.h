@@ -59,10 +59,12 @@ class VioFeed {
   /// One tick: queues the IMU and keeps the leg-inertial pose `leg_pose` (a new sample only
   /// when its stamp, the instant the feet were read at, advanced); returns the navigation pose.
   /// `support`: the leg odometry's last step had a stance foot at both of its instants (its
-  /// displacement is a measurement). The odometry gets the device's gyro even where the
-  /// supervisor replaced it for the controller (docs/vio.md, "A glitch on the joints").
+  /// displacement is a measurement); `carried`: the share of the robot's weight on the loaded
+  /// stance feet at this tick (vio.leg_min_support). The odometry gets the device's gyro even
+  /// where the supervisor replaced it for the controller (docs/vio.md, "A glitch on the
+  /// joints").
   estimation::PoseEstimate Tick(const Measurements& m, const estimation::PoseEstimate& leg_pose,
-                                bool support, double dt);
+                                bool support, double carried, double dt);
   /// Queues the IMU's sample alone (when a new one arrived and is finite): also for a tick
   /// whose joint readings were rejected, so that the odometry's IMU stream has no gap.
   void QueueImu(const ImuSample& imu);
@@ -87,6 +89,8 @@ class VioFeed {
   const vio::LegVelocity& last_leg_velocity() const { return last_leg_velocity_; }
   /// How many leg velocities were queued.
   std::uint64_t leg_velocities_queued() const { return leg_velocities_queued_; }
+  /// How many were not, because the stance feet carried too little of the weight.
+  std::uint64_t leg_velocities_unsupported() const { return leg_velocities_unsupported_; }
 
  private:
   struct Buffers;
@@ -98,17 +102,19 @@ class VioFeed {
   double last_start_ = 0.0;  ///< stamp of the Start or the last Restart [s]
   std::uint64_t imu_count_ = 0;
 
-  /// One tick of the leg-inertial pose: its time, position, and whether the legs supported
-  /// the step from the previous tick to this one.
+  /// One tick of the leg-inertial pose: its time, position, whether the legs supported the
+  /// step from the previous tick to this one, and the share of the weight they carried.
   struct LegSample {
     double t = 0.0;
     Vec3 p_WB = Vec3::Zero();
     bool support = false;
+    double carried = 0.0;
   };
   /// Ticks of history: vio.leg_velocity_period (at most 1 s) at control rates up to 500 Hz.
   static constexpr int kLegHistory = 512;
   /// Queues the legs' velocity over the period ending at the newest tick, when they supported
-  /// all of it; `leg_pose` is that tick's pose. Returns whether one was queued.
+  /// all of it and carried vio.leg_min_support of the weight on average; `leg_pose` is that
+  /// tick's pose. Returns whether one was queued.
   bool QueueLegVelocity(const estimation::PoseEstimate& leg_pose);
   /// After a divergence at `stamp`, taken at the tick whose leg-inertial pose is `leg_pose`.
   void Restart(double stamp, const estimation::PoseEstimate& leg_pose, bool legs_fresh);
@@ -122,6 +128,7 @@ class VioFeed {
   int leg_samples_ = 0;  ///< samples held
   vio::LegVelocity last_leg_velocity_;
   std::uint64_t leg_velocities_queued_ = 0;
+  std::uint64_t leg_velocities_unsupported_ = 0;
 };
 
 }  // namespace weaver::stack

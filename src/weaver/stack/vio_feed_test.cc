@@ -51,7 +51,10 @@ struct StandingRobot {
       leg_pose.yaw = yaw_rate * std::clamp(now - kTurnStart, 0.0, kTurnEnd - kTurnStart);
       leg_pose.p_WB.x() += leg_speed * kDt;
       leg_pose.stamp = now;
-      const estimation::PoseEstimate nav = feed.Tick(m, leg_pose, true, kDt);
+      // The share of the weight on the stance feet: `carried`, or alternating between it and
+      // `carried_alternate` from tick to tick when that is set.
+      const double share = carried_alternate >= 0.0 && ticks % 2 == 1 ? carried_alternate : carried;
+      const estimation::PoseEstimate nav = feed.Tick(m, leg_pose, true, share, kDt);
       if (now > kDt) largest_step = std::max(largest_step, (nav.p_WB - last_nav).norm());
       last_nav = nav.p_WB;
       if (++ticks % 20 == 0 && camera == Camera::kBlindFrames) {
@@ -79,6 +82,8 @@ struct StandingRobot {
   static constexpr double kTurnEnd = 0.7;    // [s]
   double yaw_rate = 0.0;                     // during the turn [rad/s]
   double imu_period = kDt;                   // Measurements::imu.period
+  double carried = 1.0;                      // share of the weight on the stance feet
+  double carried_alternate = -1.0;           // every other tick's share (< 0: none)
   std::vector<double> frame_yaw_error;       // odometry yaw - true yaw at each frame [rad]
   model::RobotModel robot_model;
   std::vector<std::uint8_t> pixels;
@@ -183,6 +188,30 @@ TEST(VioFeedTest, WithoutRestartsADivergenceIsLost) {
   ASSERT_GE(feed.counters().diverged, 1u);
   EXPECT_EQ(feed.counters().restarts, 0u);
   EXPECT_EQ(feed.health(robot.now), vio::VioHealth::kLost);
+}
+
+// The legs' velocity is a measurement only over periods in which the loaded stance feet
+// carried vio.leg_min_support of the weight on average: on the grass course, periods below half
+// the weight read the body 0.04-0.22 m/s faster than it went (docs/vio.md, "The legs' weight
+// on the ground").
+TEST(VioFeedTest, LegsThatCarryLittleOfTheWeightGiveNoVelocity) {
+  StandingRobot robot;
+  const vio::VioConfig config = StackConfig{}.vio;
+  ASSERT_DOUBLE_EQ(config.leg_min_support, 0.5);
+  auto feed = robot.StartFeed(config);
+  robot.RunUntil(*feed, 2.0, 0.0);  // 10 frames, the whole weight on the feet
+  const std::uint64_t carried = feed->leg_velocities_queued();
+  EXPECT_GE(carried, 9u);
+  EXPECT_EQ(feed->leg_velocities_unsupported(), 0u);
+  robot.carried = 0.3;  // 10 frames on feet that carry 30 % of the weight
+  robot.RunUntil(*feed, 4.0, 0.0);
+  EXPECT_EQ(feed->leg_velocities_queued(), carried);
+  EXPECT_EQ(feed->leg_velocities_unsupported(), 10u);
+  robot.carried_alternate = 0.8;  // 30 and 80 % from tick to tick: 55 % over each period
+  robot.RunUntil(*feed, 6.0, 0.0);
+  EXPECT_EQ(feed->leg_velocities_queued(), carried + 10u);
+  EXPECT_EQ(feed->leg_velocities_unsupported(), 10u);
+  EXPECT_EQ(feed->counters().leg_factor_frames, feed->leg_velocities_queued());
 }
 
 }  // namespace

@@ -147,6 +147,13 @@ struct VioConfig {
   double leg_velocity_sigma = 0.018;
   /// The stance legs' velocity is averaged over this long before it enters the window [s].
   double leg_velocity_period = 0.1;
+  /// Least share of the robot's weight the loaded stance feet carry, on average over a
+  /// leg_velocity_period, for the legs' velocity to be a measurement [-]; 0: no check. The leg
+  /// odometry takes the body to move over static stance feet; where those feet carry little of
+  /// the weight, it rests on contacts the odometry does not model (a swing foot landing early,
+  /// legs caught in stems) and the lightly loaded feet slide. Chosen, not fitted: a majority of
+  /// the weight (docs/vio.md, "The legs' weight on the ground").
+  double leg_min_support = 0.5;
   /// Blind (or without frames) longer than this, the odometry counts as lost [s]. Chosen so the
   /// legs and IMU alone stay inside the path follower's 1 m circle of acceptance: 5 % drift at
   /// 0.3 m/s is 0.9 m after 60 s.
@@ -182,6 +189,11 @@ struct VioConfig {
              "scripts/measure-leg-sigma, RMS over the calibration courses)"});
     v.Field("leg_velocity_period", leg_velocity_period,
             {"s", {0.01, 1.0}, "stance velocity averaged over this long (chosen)"});
+    v.Field("leg_min_support", leg_min_support,
+            {"-",
+             {0.0, 1.0},
+             "least share of the weight on the loaded stance feet over a period for the "
+             "legs' velocity to count (0: no check; chosen: a majority)"});
     v.Field("max_blind_time", max_blind_time,
             {"s", {0.1, 3600.0}, "blind or without frames this long: odometry lost (chosen)"});
     v.Field("blind_after", blind_after,
