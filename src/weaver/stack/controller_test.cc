@@ -412,20 +412,37 @@ TEST_F(ControllerTest, UpdateAllocatesNothing) {
 namespace weaver::stack {
 namespace {
 
+/// A controller on controller.odometry: vio along (0, 0)-(5, 0), and a kinematic robot standing
+/// at its goals with fresh samples at t = 0.
+struct VioRig {
+  explicit VioRig(StackConfig config_in)
+      : config(WithVio(std::move(config_in))),
+        model(config.robot, model::CameraConfig{}),
+        c(config, model) {
+    c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
+    robot.m.joints.q = c.standing_goals();
+    robot.m.external_pose.available = true;
+    robot.m.imu.stamp = 0.0;
+    robot.m.joints.stamp = {0.0, 0.0};
+  }
+  static StackConfig WithVio(StackConfig config) {
+    config.controller.odometry = estimation::OdometrySource::kVio;
+    return config;
+  }
+  StackConfig config;
+  model::RobotModel model;
+  Controller c;
+  KinematicRobot robot;
+};
+
 // controller.odometry: vio without a single stereo frame: the odometry is blind from the start,
 // and once that has lasted vio.max_blind_time the controller stops the robot and says why.
 TEST(ControllerVioTest, AnOdometryBlindBeyondItsBoundStopsTheRobot) {
   StackConfig config;
-  config.controller.odometry = estimation::OdometrySource::kVio;
   config.vio.max_blind_time = 2.0;  // blind after vio.blind_after (1 s), lost after 2 s
-  const model::RobotModel model(config.robot, model::CameraConfig{});
-  Controller c(config, model);
-  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
-  KinematicRobot robot;
-  robot.m.joints.q = c.standing_goals();
-  robot.m.external_pose.available = true;
-  robot.m.imu.stamp = 0.0;
-  robot.m.joints.stamp = {0.0, 0.0};
+  VioRig rig(config);
+  Controller& c = rig.c;
+  KinematicRobot& robot = rig.robot;
   ControllerStatus status = ControllerStatus::kOk;
   double stop_t = -1.0;
   for (int i = 0; i < 400 && stop_t < 0.0; ++i) {
@@ -447,19 +464,12 @@ TEST(ControllerVioTest, EveryFrameGetsTheLegsVelocityOverThePeriodEndingAtIt) {
   // The legs' velocity is taken over vio.leg_velocity_period (0.1 s) ending at each frame's
   // tick, so every keyframe gets its leg factor whatever the camera rate (here 6.7 Hz, frames
   // every 15 ticks, which periods counted from the start would miss every other time).
-  StackConfig config;
-  config.controller.odometry = estimation::OdometrySource::kVio;
-  const model::RobotModel model(config.robot, model::CameraConfig{});
-  Controller c(config, model);
-  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
-  KinematicRobot robot;
-  robot.model = &model;
+  VioRig rig(StackConfig{});
+  Controller& c = rig.c;
+  KinematicRobot& robot = rig.robot;
+  robot.model = &rig.model;
   robot.stance_load = 30.0;
-  robot.m.joints.q = c.standing_goals();
-  robot.m.external_pose.available = true;
-  robot.m.imu.stamp = 0.0;
-  robot.m.joints.stamp = {0.0, 0.0};
-  const model::StereoIntrinsics& k = model.camera_intrinsics();
+  const model::StereoIntrinsics& k = rig.model.camera_intrinsics();
   SyntheticPair pair(k.width, k.height, 12);
   robot.m.imu.f_I = Vec3(0.0, 0.0, kGravity);  // level; the body's accelerations left out
   for (int i = 0; i < 300; ++i) {
@@ -481,16 +491,9 @@ TEST(ControllerVioTest, EveryFrameGetsTheLegsVelocityOverThePeriodEndingAtIt) {
 // the robot's hard stop as it held its goals, set the window's velocity off by about 0.2 m/s and
 // it diverged within 5 s (the fault campaign's nan_glitch, session 19).
 TEST(ControllerVioTest, AGlitchOnTheJointsDoesNotCutTheImuStream) {
-  StackConfig config;
-  config.controller.odometry = estimation::OdometrySource::kVio;
-  const model::RobotModel model(config.robot, model::CameraConfig{});
-  Controller c(config, model);
-  c.SetPath({{0.0, 0.0}, {5.0, 0.0}});
-  KinematicRobot robot;
-  robot.m.joints.q = c.standing_goals();
-  robot.m.external_pose.available = true;
-  robot.m.imu.stamp = 0.0;
-  robot.m.joints.stamp = {0.0, 0.0};
+  VioRig rig(StackConfig{});
+  Controller& c = rig.c;
+  KinematicRobot& robot = rig.robot;
   robot.m.imu.f_I = Vec3(0.0, 0.0, kGravity);
   int rejected = 0;
   for (int i = 0; i < 100; ++i) {
