@@ -8,7 +8,8 @@
 ///          OdometryAnchor's correction.
 ///   frame: the stance legs' body velocity over the vio.leg_velocity_period that ends at the
 ///          frame's tick (leg-inertial displacement, expressed in B) is queued, so that every
-///          keyframe whose period the legs supported gets its leg factor; then the RGB pair is
+///          keyframe whose period the legs supported, carrying vio.leg_min_support of the
+///          robot's weight on average, gets its leg factor; then the RGB pair is
 ///          converted to gray and run through the odometry; its pose of B at the frame
 ///          corrects the anchor against the leg-inertial pose of the same tick.
 ///          When the window diverges (vio/sliding_window_estimator.h: a failed solve, a state
