@@ -65,6 +65,7 @@ PerLeg<Vec3> StanceFeet(const model::RobotModel& model) {
 Controller::Controller(const StackConfig& config, const model::RobotModel& model)
     : config_(config),
       model_(model),
+      weight_(model.total_mass() * kGravity),
       follower_(config.path_follower),
       stride_(config.gait, StanceFeet(model)),
       proprio_(config.proprioceptive),
@@ -262,7 +263,7 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
     if (leg_odometry_.estimate().valid) data_.pose = leg_odometry_.estimate();
     if (vio_feed_) {
       // The share of the robot's weight on the loaded stance feet.
-      const double carried = stance_load / (model_.total_mass() * kGravity);
+      const double carried = stance_load / weight_;
       EstimateVioPose(m, status == estimation::LegOdometryStatus::kUpdated, carried, dt);
     }
   }

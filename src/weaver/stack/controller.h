@@ -322,6 +322,7 @@ class Controller {
 
   StackConfig config_;
   model::RobotModel model_;
+  double weight_;  ///< the robot's weight, total mass times g [N]
   navigation::PathFollower follower_;
   gait::StrideGenerator stride_;
   gait::StrideOutput stride_out_;
