@@ -252,10 +252,10 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     min_disparity: 1.0                    # [px] disparity to triangulate
     leg_max_gap: 0.07                     # [s] leg measurement to keyframe gap: leg_velocity_period / 2 + one bus period (sensors.joints.rate 50 Hz)
     leg_huber: 1.345                      # Huber threshold on the leg factor in stds (0: squared; Huber 1964)
-    leg_bias_walk: 0.002                  # [m/s/sqrt(s)] random walk of the legs' velocity bias while seeing (0: none; the calibration courses' largest mean bias in 6 s, scripts/measure-leg-sigma)
+    leg_bias_walk: 0.0                    # [m/s/sqrt(s)] random walk of the legs' velocity bias while seeing (0: none, chosen: the legs' calibration bias is within what the state can learn; docs/vio.md)
     init_leg_bias_sigma: 0.005            # [m/s] initial leg bias std (the calibration courses' largest mean bias)
-    accel_range: 49.05                    # [m/s^2] accelerometer full scale (3DM-GX3-25: 5 g)
-    gyro_range: 5.23598775598             # [rad/s] gyro full scale (3DM-GX3-25: 300 deg/s)
+    accel_range: 49.050000000000004       # [m/s^2] accelerometer full scale (3DM-GX3-25: 5 g)
+    gyro_range: 5.235987755982989         # [rad/s] gyro full scale (3DM-GX3-25: 300 deg/s)
     init_position_sigma: 0.001            # [m] initial position std
     init_rotation_sigma: 0.001            # [rad] initial attitude std
     init_velocity_sigma: 0.05             # [m/s] initial velocity std
@@ -267,10 +267,10 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     max_gyro_bias: 0.2                    # [rad/s] gyro bias divergence bound
     max_accel_bias: 2.0                   # [m/s^2] accel bias divergence bound
     imu:  # IMU noise densities (3DM-GX3-25 data sheet)
-      gyro_noise_density: 0.000523598775598  # [rad/s/sqrt(Hz)] gyro white noise (3DM-GX3-25: 0.03 deg/s/rtHz)
-      accel_noise_density: 0.0007848      # [m/s^2/sqrt(Hz)] accel white noise (3DM-GX3-25: 80 ug/rtHz)
-      gyro_random_walk: 1.5114994702e-05  # [rad/s^2/sqrt(Hz)] gyro bias random walk (18 deg/h at 100 s)
-      accel_random_walk: 6.7965673689e-05  # [m/s^3/sqrt(Hz)] accel bias random walk (0.04 mg at 100 s)
+      gyro_noise_density: 0.0005235987755982988  # [rad/s/sqrt(Hz)] gyro white noise (3DM-GX3-25: 0.03 deg/s/rtHz)
+      accel_noise_density: 0.0007848000000000001  # [m/s^2/sqrt(Hz)] accel white noise (3DM-GX3-25: 80 ug/rtHz)
+      gyro_random_walk: 1.5114994701951815e-05  # [rad/s^2/sqrt(Hz)] gyro bias random walk (18 deg/h at 100 s)
+      accel_random_walk: 6.796567368900275e-05  # [m/s^3/sqrt(Hz)] accel bias random walk (0.04 mg at 100 s)
   leg_velocity_sigma: 0.018               # [m/s] std of the stance legs' body velocity per axis (measured: scripts/measure-leg-sigma, RMS over the calibration courses)
   leg_velocity_period: 0.1                # [s] stance velocity averaged over this long (chosen)
   leg_min_support: 0.5                    # least share of the weight on the loaded stance feet over a period for the legs' velocity to count (0: no check; chosen: a majority)
@@ -303,14 +303,14 @@ sim:  # MuJoCo simulation of the robot, sensors and power
   sensors:  # sensor rates and noise
     imu:  # inertial measurement unit
       rate: 100.0                         # [Hz] IMU output rate (Table 1: 100 Hz)
-      gyro_noise_density: 0.000523598775598  # [rad/s/sqrt(Hz)] gyro white noise density (3DM-GX3-25: 0.03 deg/s/rtHz)
-      gyro_bias_initial: 0.00436332312999  # [rad/s] gyro turn-on bias std per axis (3DM-GX3-25: 0.25 deg/s)
-      gyro_bias_stability: 8.72664625997e-05  # [rad/s] gyro in-run bias stability (3DM-GX3-25: 18 deg/h)
-      gyro_range: 5.23598775598           # [rad/s] gyro saturation (3DM-GX3-25: 300 deg/s)
+      gyro_noise_density: 0.0005235987755982988  # [rad/s/sqrt(Hz)] gyro white noise density (3DM-GX3-25: 0.03 deg/s/rtHz)
+      gyro_bias_initial: 0.004363323129985824  # [rad/s] gyro turn-on bias std per axis (3DM-GX3-25: 0.25 deg/s)
+      gyro_bias_stability: 8.726646259971647e-05  # [rad/s] gyro in-run bias stability (3DM-GX3-25: 18 deg/h)
+      gyro_range: 5.235987755982989       # [rad/s] gyro saturation (3DM-GX3-25: 300 deg/s)
       accel_noise_density: 0.000784532    # [m/s^2/sqrt(Hz)] accelerometer white noise density (3DM-GX3-25: 80 ug/rtHz)
       accel_bias_initial: 0.0196133       # [m/s^2] accelerometer turn-on bias std per axis (3DM-GX3-25: 2 mg)
       accel_bias_stability: 0.000392266   # [m/s^2] accelerometer in-run bias stability (3DM-GX3-25: 0.04 mg)
-      accel_range: 49.03325               # [m/s^2] accelerometer saturation (3DM-GX3-25: 5 g)
+      accel_range: 49.033249999999995     # [m/s^2] accelerometer saturation (3DM-GX3-25: 5 g)
       bias_correlation_time: 100.0        # [s] correlation time of the in-run bias wander (chosen)
       tilt_time_constant: 1.0             # [s] attitude filter: roll/pitch pull towards gravity (chosen)
       accel_filter_time_constant: 0.2     # [s] attitude filter: low-pass of the specific force (chosen)

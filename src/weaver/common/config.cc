@@ -2,11 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 #include "weaver/common/yaml_text.h"
 
@@ -105,11 +108,12 @@ std::string ShowCut(const std::string& text) {
   return text.size() <= kMax ? text : text.substr(0, kMax - 3) + "...";
 }
 
+// The shortest text that reads back as the same double (std::to_chars), so that a config
+// printed and loaded again (`weaver config`, `--set`) is the config it was, to the last bit.
 std::string FormatNumber(double value) {
-  std::ostringstream s;
-  s.precision(12);
-  s << value;
-  std::string text = s.str();
+  std::array<char, 32> buffer{};
+  const auto [end, error] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text = error == std::errc() ? std::string(buffer.data(), end) : "nan";
   // Keep doubles recognisable as floating point when printed back.
   if (text.find_first_of(".eE") == std::string::npos && text.find("inf") == std::string::npos &&
       text.find("nan") == std::string::npos) {

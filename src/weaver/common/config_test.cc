@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "weaver/common/yaml_text.h"
@@ -92,6 +93,25 @@ TEST(ConfigTest, WriterOutputLoadsBackToSameValues) {
   const Outer back = LoadConfigText<Outer>(text, "printed.yaml");
   EXPECT_EQ(ConfigToYaml(back), text);
   EXPECT_NE(text.find("[m] an offset"), std::string::npos) << text;
+}
+
+// A printed config loads back to the same doubles, bit for bit: values derived from datasheet
+// units (300 deg/s in rad/s, 0.03 deg/s/sqrt(Hz)) do not lose their last digits, so `--set`
+// and `weaver config > file` give the run that the built-in defaults give.
+TEST(ConfigTest, PrintedDoublesLoadBackBitForBit) {
+  Outer c;
+  c.min_value = 300.0 * std::acos(-1.0) / 180.0;
+  c.max_value = 1e300;
+  c.inner.gain = 0.1 + 0.2;
+  c.inner.offset = {-1.0 / 3.0, 6.796567368900275e-05, 5e-324};
+  const Outer back = LoadConfigText<Outer>(ConfigToYaml(c), "printed.yaml");
+  EXPECT_EQ(back.min_value, c.min_value);
+  EXPECT_EQ(back.max_value, c.max_value);
+  EXPECT_EQ(back.inner.gain, c.inner.gain);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(back.inner.offset[i], c.inner.offset[i]) << i;
+  // The shortest such text: a short value prints as written.
+  c.inner.gain = 0.25;
+  EXPECT_NE(ConfigToYaml(c).find("gain: 0.25 "), std::string::npos) << ConfigToYaml(c);
 }
 
 TEST(ConfigTest, UnknownKeyIsNamedWithItsValue) {

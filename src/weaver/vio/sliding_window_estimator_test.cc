@@ -256,7 +256,7 @@ TEST(SlidingWindowEstimator, TheLegBiasLearnedWhileSeeingCarriesThroughABlindSpe
   std::vector<LegVelocity> slipping = seq.legs();
   for (LegVelocity& v : slipping) v.v_WB_B.x() += 0.03;
   EstimatorConfig biased = ConfigFor(seq);
-  ASSERT_GT(biased.leg_bias_walk, 0.0);
+  biased.leg_bias_walk = 0.002;  // the walk the state was designed with (vio_config.h)
   EstimatorConfig unbiased = biased;
   unbiased.leg_bias_walk = 0.0;
   const ReplayResult with = Replay(seq, biased, false, &slipping);
