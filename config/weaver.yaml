@@ -71,6 +71,7 @@ controller:  # composition of the hybrid controller (Figure 4)
   stale_timeout: 0.1                      # [s] sensor data older than this is stale
   inclination_enabled: true               # enable the inclination controller (sec 4.2.3)
   odometry: vio                           # pose source of the path follower (ground-truth|leg-inertial|vio)
+  vio_beside_truth: false                 # with odometry ground-truth: also run and evaluate the VIO, unused (ablation)
   stance_load_min: 8.0                    # [N] odometry: a stance foot is on the ground above this load of (1) (0: gait only; chosen)
   nesm_slow_below: 0.008                  # [m] walk slower when the last step's NESM fell below this (0: off; chosen)
   nesm_min_speed_scale: 0.5               # lowest speed factor of the NESM rule (chosen)

@@ -6,6 +6,10 @@ namespace {
 
 double Flag(bool b) { return b ? 1.0 : 0.0; }
 
+const estimation::PoseEstimate& Estimate(const TickView& v) {
+  return v.estimate != nullptr ? *v.estimate : v.c->pose;
+}
+
 // Mean over the stance legs of the share of the foot alignment reached (1 aligned, 0 vertical).
 double StanceAlignment(const stack::ControllerData& c) {
   double sum = 0.0;
@@ -71,12 +75,12 @@ const std::array<Column, kNumColumns> kColumns = {{
     {"frame_h_e", [](const TickView& v) { return v.frame->h_e; }, nullptr},
     {"frame_valid", [](const TickView& v) { return Flag(v.frame->valid); }, nullptr},
     {"frame_patch_x", [](const TickView& v) { return v.frame->patch.centre_W.x(); }, nullptr},
-    // The navigation pose estimate beside the ground truth above (trajectory_error.h).
-    {"est_x", [](const TickView& v) { return v.c->pose.p_WB.x(); }, nullptr},
-    {"est_y", [](const TickView& v) { return v.c->pose.p_WB.y(); }, nullptr},
-    {"est_z", [](const TickView& v) { return v.c->pose.p_WB.z(); }, nullptr},
-    {"est_yaw", [](const TickView& v) { return v.c->pose.yaw; }, nullptr},
-    {"est_valid", [](const TickView& v) { return Flag(v.c->pose.valid); }, nullptr},
+    // The estimate judged against the ground truth above (trajectory_error.h).
+    {"est_x", [](const TickView& v) { return Estimate(v).p_WB.x(); }, nullptr},
+    {"est_y", [](const TickView& v) { return Estimate(v).p_WB.y(); }, nullptr},
+    {"est_z", [](const TickView& v) { return Estimate(v).p_WB.z(); }, nullptr},
+    {"est_yaw", [](const TickView& v) { return Estimate(v).yaw; }, nullptr},
+    {"est_valid", [](const TickView& v) { return Flag(Estimate(v).valid); }, nullptr},
     // The IMU's on-board attitude the controller reads (roll, pitch, yaw above are the truth).
     {"imu_roll", [](const TickView& v) { return v.c->roll; }, nullptr},
     {"imu_pitch", [](const TickView& v) { return v.c->pitch; }, nullptr},

@@ -33,6 +33,8 @@ struct TickView {
   int segment = -1;                          ///< course segment under the body (-1 outside)
   const stack::Measurements* m = nullptr;    ///< this tick's measurements
   const stack::ControllerData* c = nullptr;  ///< this tick's controller data
+  /// The pose judged against X_WB (stack::Controller::evaluated_pose); nullptr: c->pose.
+  const estimation::PoseEstimate* estimate = nullptr;
   const perception::ExteroceptiveResult* frame = nullptr;  ///< last stereo frame's result
   /// Simulator diagnostics so far (sim/diagnostics.h): cumulative counts over the run.
   int toe_strikes = 0;

@@ -111,6 +111,11 @@ estimation::PoseEstimate StartPose(const sim::World& world) {
   return initial;
 }
 
+// The summary's odometry source: the navigation pose's, or the VIO's beside the truth.
+std::string EvaluatedSourceName(const stack::ControllerConfig& c) {
+  return c.vio_beside_truth ? "vio-beside-ground-truth" : OdometrySourceName(c.odometry);
+}
+
 // The ground-truth view of one tick for the recorder.
 TickView ViewOf(const sim::SimulatedRobot& robot, const sim::Terrain& terrain,
                 const stack::Measurements& m, const stack::Controller& controller) {
@@ -126,6 +131,7 @@ TickView ViewOf(const sim::SimulatedRobot& robot, const sim::Terrain& terrain,
   v.segment = terrain.SegmentAt(v.X_WB.translation().x());
   v.m = &m;
   v.c = &controller.data();
+  v.estimate = &controller.evaluated_pose();
   v.frame = &controller.last_frame();
   return v;
 }
@@ -223,22 +229,23 @@ class Progress {
   double next_ = 0.0;
 };
 
-// The navigation pose against the ground truth over the logged rows (trajectory_error.h), with
-// the last tick's pair added when the log left it out. On ground-truth navigation the pose is
-// the truth: nothing is evaluated, the figures stay 0 and the summary says so.
+// The evaluated pose (the navigation pose, or the VIO's beside ground-truth navigation) against
+// the ground truth over the logged rows (trajectory_error.h), with the last tick's pair added
+// when the log left it out. On ground-truth navigation alone the pose is the truth: nothing is
+// evaluated, the figures stay 0 and the summary says so.
 OdometrySummary EvaluateOdometry(const sim::World& world, const stack::Controller& controller,
                                  const Recorder& recorder) {
   OdometrySummary o;
-  const estimation::OdometrySource source = controller.config().controller.odometry;
-  o.source = OdometrySourceName(source);
+  const stack::ControllerConfig& cc = controller.config().controller;
+  o.source = EvaluatedSourceName(cc);
   TrajectoryPair pair = TrajectoriesFromSeries(recorder.series());
-  const estimation::PoseEstimate& pose = controller.data().pose;
+  const estimation::PoseEstimate& pose = controller.evaluated_pose();
   if (pose.valid && (pair.truth.empty() || world.time() > pair.truth.back().t)) {
     pair.truth.push_back(
         {world.time(), world.X_WB().translation(), ToRollPitchYaw(world.X_WB().linear()).yaw});
     pair.estimate.push_back({world.time(), pose.p_WB, pose.yaw});
   }
-  if (source == estimation::OdometrySource::kGroundTruth) {
+  if (cc.odometry == estimation::OdometrySource::kGroundTruth && !cc.vio_beside_truth) {
     o.note = "navigation on ground truth: no odometry error to report";
     o.errors.distance_m = pair.truth.empty() ? 0.0 : DistanceTravelled(pair.truth).back();
     return o;
@@ -305,8 +312,14 @@ RunSummary StartSummary(const WeaverConfig& config, const RunRequest& request,
   summary.scenario = scenario.name;
   summary.mode = request.mode;
   summary.seed = request.seed;
-  summary.odometry.source = OdometrySourceName(config.stack.controller.odometry);
-  AddOdometryLabel(config.stack.controller.odometry, &summary);
+  const stack::ControllerConfig& cc = config.stack.controller;
+  summary.odometry.source = EvaluatedSourceName(cc);
+  AddOdometryLabel(cc.odometry, &summary);
+  if (cc.vio_beside_truth) {
+    summary.approximations.push_back(
+        "odometry: the visual-inertial odometry runs beside ground-truth navigation "
+        "(controller.vio_beside_truth): its error is reported, nothing navigates on it");
+  }
   summary.approximations.push_back(
       "imu: the 3DM-GX3-25's attitude is modelled from its gyro and accelerometer alone; yaw "
       "has no magnetometer correction and drifts with the gyro bias (sim/sensors.h)");
@@ -558,8 +571,9 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   summary.terrain_seed = terrain.seed;
   summary.terrain_from_run_seed = terrain.seed_from_run;
   // The visual-inertial odometry sees in every mode.
-  const bool needs_camera =
-      NeedsCamera(mode) || config.stack.controller.odometry == estimation::OdometrySource::kVio;
+  const bool needs_camera = NeedsCamera(mode) ||
+                            config.stack.controller.odometry == estimation::OdometrySource::kVio ||
+                            config.stack.controller.vio_beside_truth;
   sim::SimulatedRobot robot(model, config.sim, terrain, static_cast<std::uint64_t>(request.seed),
                             needs_camera || config.runner.perception_in_all_modes);
   CheckCamera(robot, needs_camera, &summary);

@@ -198,9 +198,11 @@ struct VioFrontEndSummary {
 };
 
 struct OdometrySummary {
-  std::string source = "ground-truth";  ///< navigation pose source (kOdometrySourceNames)
-  bool evaluated = false;               ///< whether the figures below were measured
-  std::string note;                     ///< why they were not ("" when evaluated)
+  /// Pose source judged (kOdometrySourceNames, or "vio-beside-ground-truth": the VIO run beside
+  /// ground-truth navigation, controller.vio_beside_truth).
+  std::string source = "ground-truth";
+  bool evaluated = false;  ///< whether the figures below were measured
+  std::string note;        ///< why they were not ("" when evaluated)
   /// drift_pct: final horizontal error / distance walked [%] (DESIGN.md); ATE after posyaw
   /// alignment, RPE over 1 m, yaw drift; distance_m is the ground truth's path length.
   TrajectoryErrors errors;

@@ -6,7 +6,9 @@
 
 #include <cmath>
 
+#include "weaver/common/config.h"
 #include "weaver/experiments/closed_loop.h"
+#include "weaver/experiments/weaver_config.h"
 #include "weaver/sim/scenario.h"
 #include "weaver/sim/simulated_robot.h"
 #include "weaver/sim/terrain.h"
@@ -71,6 +73,42 @@ TEST(RunTest, NavigatesOnTheVisualInertialOdometryWithLittleDrift) {
   EXPECT_GT(f.tracked, 0.5 * f.features);
   EXPECT_GT(f.stereo_matched, 0.5);
   EXPECT_LE(f.stereo_matched, 1.0);
+}
+
+// The VIO beside ground-truth navigation (controller.vio_beside_truth): it is judged against the
+// truth, and the robot walks exactly the run it walks without it, so estimator variants can be
+// compared on one path. The exteroceptive mode renders the cameras either way.
+TEST(RunTest, TheVioBesideTheTruthIsJudgedButNeverSteers) {
+  WeaverConfig config = FastConfig();
+  RunRequest r;
+  r.scenario = Data("flat_1m.yaml");
+  r.mode = "exteroceptive";
+  r.max_time_s = 8.0;
+  const RunSummary alone = RunScenario(config, r);
+  config.stack.controller.vio_beside_truth = true;
+  const RunSummary beside = RunScenario(config, r);
+  EXPECT_FALSE(alone.odometry.evaluated);
+  EXPECT_EQ(beside.odometry.source, "vio-beside-ground-truth");
+  ASSERT_TRUE(beside.odometry.evaluated);
+  EXPECT_GT(beside.odometry.errors.distance_m, 0.5);
+  EXPECT_LT(beside.odometry.errors.final_error_m, 0.1);
+  EXPECT_GT(beside.odometry.front_end.frames, 30u);
+  // The same walk to the last bit.
+  EXPECT_EQ(beside.distance_m, alone.distance_m);
+  EXPECT_EQ(beside.cot_mean, alone.cot_mean);
+  EXPECT_EQ(beside.time_s, alone.time_s);
+  ASSERT_EQ(beside.segments.size(), alone.segments.size());
+  for (std::size_t i = 0; i < alone.segments.size(); ++i) {
+    EXPECT_EQ(beside.segments[i].var_roll, alone.segments[i].var_roll) << i;
+  }
+}
+
+// Beside the truth only: on the VIO itself there is nothing to be beside (exit 2 from the CLI).
+TEST(RunTest, TheVioBesideTheTruthNeedsGroundTruthNavigation) {
+  WeaverConfig config;
+  config.stack.controller.odometry = estimation::OdometrySource::kVio;
+  config.stack.controller.vio_beside_truth = true;
+  EXPECT_THROW(ApplyWeaverOverrides(config, {"controller.startup_time=1.0"}), ConfigError);
 }
 
 TEST(RunTest, WalksOneMetreStraightOnFlatGround) {

@@ -98,7 +98,8 @@ Controller::Controller(const StackConfig& config, const model::RobotModel& model
     }
   }
   commands_.q_goal = standing_goals_;
-  if (config_.controller.odometry == estimation::OdometrySource::kVio) {
+  if (config_.controller.odometry == estimation::OdometrySource::kVio ||
+      config_.controller.vio_beside_truth) {
     vio_feed_ = std::make_unique<VioFeed>(config_.vio, model_);
   }
   stride_out_ = gait::StrideOutput{};
@@ -216,15 +217,15 @@ void Controller::Estimate(const Measurements& m, double dt) {
 // The pose of the selected odometry. Leg-inertial: the feet in stance by the previous tick's
 // flags (the ones they were commanded with) that the foot force of (1) finds loaded, foot tips
 // of this tick. VIO: the leg-inertial pose under
-// the visual-inertial odometry's correction.
+// the visual-inertial odometry's correction. VIO beside the truth: the VIO's pose goes to
+// data_.beside_truth and the navigation pose is the truth.
 void Controller::EstimatePose(const Measurements& m, double dt) {
   const estimation::PoseEstimate external = ExternalPoseOf(m);
+  const bool truth = config_.controller.odometry == estimation::OdometrySource::kGroundTruth;
   // The external pose is the navigation pose only when selected: an odometry that has no
   // estimate leaves the pose invalid rather than falling back to the truth.
-  data_.pose = config_.controller.odometry == estimation::OdometrySource::kGroundTruth
-                   ? external
-                   : estimation::PoseEstimate{};
-  if (config_.controller.odometry != estimation::OdometrySource::kGroundTruth) {
+  data_.pose = truth ? external : estimation::PoseEstimate{};
+  if (!truth || config_.controller.vio_beside_truth) {
     if (!odometry_started_) {
       estimation::PoseEstimate start = external;
       if (!start.valid) {
@@ -266,6 +267,10 @@ void Controller::EstimatePose(const Measurements& m, double dt) {
       const double carried = stance_load / weight_;
       EstimateVioPose(m, status == estimation::LegOdometryStatus::kUpdated, carried, dt);
     }
+    if (truth) {
+      data_.beside_truth = data_.pose;
+      data_.pose = external;
+    }
   }
   if (!data_.pose.valid) ++faults_.invalid_pose;
 }
@@ -277,7 +282,10 @@ void Controller::EstimateVioPose(const Measurements& m, bool leg_support, double
   const vio::VioHealth health = vio_feed_->health(m.t);
   data_.vio_health = static_cast<std::uint8_t>(health);
   if (health == vio::VioHealth::kBlind) ++faults_.vio_blind_ticks;
-  if (health == vio::VioHealth::kLost) supervisor_.OnOdometryLost(m.t);
+  // Beside the truth the VIO's loss is only reported: nothing navigates on it.
+  if (health == vio::VioHealth::kLost && !config_.controller.vio_beside_truth) {
+    supervisor_.OnOdometryLost(m.t);
+  }
 }
 
 // Assess: NESM of the measured feet that were commanded to stance, in the gravity-aligned frame

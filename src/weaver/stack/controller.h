@@ -198,6 +198,9 @@ struct ControllerData {
   Vec3 omega_B = Vec3::Zero();          ///< body angular rate in B [rad/s]
   PerLeg<estimation::LegState> legs{};  ///< q, p_BF, J_L, F of (1) per leg, once per tick
   estimation::PoseEstimate pose;        ///< navigation pose of the selected odometry
+  /// The VIO's pose when it runs beside ground-truth navigation (controller.vio_beside_truth);
+  /// invalid otherwise. Nothing in the controller reads it.
+  estimation::PoseEstimate beside_truth;
   /// Health of the visual-inertial odometry (vio::VioHealth: 0 tracking, 1 blind, 2 lost);
   /// 0 for the other sources.
   std::uint8_t vio_health = 0;
@@ -275,6 +278,11 @@ class Controller {
   const JointCommands& commands() const { return commands_; }
   /// The data of the last tick, stage by stage.
   const ControllerData& data() const { return data_; }
+  /// The pose judged against the truth: the navigation pose, or the VIO's beside ground-truth
+  /// navigation (controller.vio_beside_truth).
+  const estimation::PoseEstimate& evaluated_pose() const {
+    return config_.controller.vio_beside_truth ? data_.beside_truth : data_.pose;
+  }
   /// The same (older name).
   const ControllerTelemetry& telemetry() const { return data_; }
   /// Result of the last stereo frame (before it entered the map).

@@ -30,6 +30,12 @@ struct ControllerConfig {
   /// most frames and the window runs on the IMU and the loaded stance legs: it drifts more than
   /// on the testbed there, but every run finishes (docs/vio.md).
   estimation::OdometrySource odometry = estimation::OdometrySource::kVio;
+  /// With odometry ground-truth: the visual-inertial odometry runs beside it on the same
+  /// measurements and frames and is evaluated against the truth, but nothing navigates, maps or
+  /// stops on it. The robot's path then does not depend on the estimator, so variants of it
+  /// (`--set vio...`) are compared on the same path, as on a recorded dataset (an ablation;
+  /// every output says so). Off by default.
+  bool vio_beside_truth = false;
   /// A foot the gait holds in stance counts as on the ground for the odometries (leg-inertial,
   /// and through it vio's leg factor) only while the ground force of (1) along gravity is at
   /// least this [N]; 0 takes the gait schedule alone. Chosen: the mean error of that estimate
@@ -80,6 +86,9 @@ struct ControllerConfig {
             {"-", {}, "enable the inclination controller (sec 4.2.3)"});
     v.Enum("odometry", odometry, estimation::kOdometrySourceNames,
            "pose source of the path follower");
+    v.Field(
+        "vio_beside_truth", vio_beside_truth,
+        {"-", {}, "with odometry ground-truth: also run and evaluate the VIO, unused (ablation)"});
     v.Field("stance_load_min", stance_load_min,
             {"N",
              {0.0, 1000.0},
@@ -106,6 +115,12 @@ struct ControllerConfig {
     v.Field("sit_height", sit_height,
             {"m", {0.0, 0.5}, "body origin above the foot tips after a safe stop"});
     v.Field("sit_time", sit_time, {"s", {0.1, 30.0}, "ramp of the safe stop to sitting"});
+  }
+  void Check(ConfigProblems& problems) const {
+    if (vio_beside_truth && odometry != estimation::OdometrySource::kGroundTruth) {
+      problems.Add("vio_beside_truth",
+                   "is true, which needs odometry: ground-truth (the VIO runs beside it)");
+    }
   }
 };
 
