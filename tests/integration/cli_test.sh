@@ -272,11 +272,19 @@ PY
   calibrate_fits_shipped_tuples)
     expect_exit 0 "$weaver" calibrate --data "$src/config/calibration_tuples.csv" --out "$tmp/coeffs.yaml"
     grep -q "^adaptation:" "$tmp/coeffs.yaml" || fail "no adaptation section"
-    # The shipped coefficients are exactly the fit of the shipped tuples.
+    # The shipped coefficients are the fit of the shipped tuples, to the 12 significant digits
+    # they are written with in the code (the fit prints every digit of its doubles).
     for k in b c d; do
       fitted=$(grep "^  $k: " "$tmp/coeffs.yaml" | sed 's/ *#.*//')
       shipped=$(sed -n '/^adaptation:/,/^[a-z]/p' "$src/config/weaver.yaml" | grep "^  $k: " | sed 's/ *#.*//')
-      [ "$fitted" = "$shipped" ] || fail "adaptation.$k: fitted '$fitted' vs shipped '$shipped'"
+      python3 - "$fitted" "$shipped" <<'PY' || fail "adaptation.$k: fitted '$fitted' vs shipped '$shipped'"
+import sys
+def values(line):
+    return [float(x) for x in line.split(":", 1)[1].strip().strip("[]").split(",")]
+fitted, shipped = values(sys.argv[1]), values(sys.argv[2])
+assert len(fitted) == len(shipped) > 0, (fitted, shipped)
+assert all(abs(f - s) <= 1e-11 * abs(s) for f, s in zip(fitted, shipped)), (fitted, shipped)
+PY
     done
     ;;
   bad_calibration_data)
