@@ -571,9 +571,7 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   summary.terrain_seed = terrain.seed;
   summary.terrain_from_run_seed = terrain.seed_from_run;
   // The visual-inertial odometry sees in every mode.
-  const bool needs_camera = NeedsCamera(mode) ||
-                            config.stack.controller.odometry == estimation::OdometrySource::kVio ||
-                            config.stack.controller.vio_beside_truth;
+  const bool needs_camera = NeedsCamera(mode) || config.stack.controller.runs_vio();
   sim::SimulatedRobot robot(model, config.sim, terrain, static_cast<std::uint64_t>(request.seed),
                             needs_camera || config.runner.perception_in_all_modes);
   CheckCamera(robot, needs_camera, &summary);

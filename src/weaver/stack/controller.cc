@@ -98,10 +98,7 @@ Controller::Controller(const StackConfig& config, const model::RobotModel& model
     }
   }
   commands_.q_goal = standing_goals_;
-  if (config_.controller.odometry == estimation::OdometrySource::kVio ||
-      config_.controller.vio_beside_truth) {
-    vio_feed_ = std::make_unique<VioFeed>(config_.vio, model_);
-  }
+  if (config_.controller.runs_vio()) vio_feed_ = std::make_unique<VioFeed>(config_.vio, model_);
   stride_out_ = gait::StrideOutput{};
   for (LegId leg : kAllLegs) stride_out_.p_BF_ref[leg] = model_.p_BF_stance(leg);
 }

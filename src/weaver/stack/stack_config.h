@@ -116,6 +116,8 @@ struct ControllerConfig {
             {"m", {0.0, 0.5}, "body origin above the foot tips after a safe stop"});
     v.Field("sit_time", sit_time, {"s", {0.1, 30.0}, "ramp of the safe stop to sitting"});
   }
+  /// Whether the visual-inertial odometry runs: navigated on, or beside the truth.
+  bool runs_vio() const { return odometry == estimation::OdometrySource::kVio || vio_beside_truth; }
   void Check(ConfigProblems& problems) const {
     if (vio_beside_truth && odometry != estimation::OdometrySource::kGroundTruth) {
       problems.Add("vio_beside_truth",
