@@ -515,7 +515,7 @@ bool OnTick(const RunParts& run, const stack::Measurements& m, RunLog* log) {
   MeasurePhysics(run, p, log);
   run.injector.SetCoursePosition(p.x());
   if (m.t >= log->next_log || run.controller.finished()) LogRow(run, m, log);
-  log->recording.Sample(run.robot.world(), run.controller.data().pose.p_WB,
+  log->recording.Sample(run.robot.world(), run.controller.evaluated_pose().p_WB,
                         run.controller.last_frame());
   if (run.request.on_sample) {
     run.request.on_sample(log->recording.recording(), log->recorder.series(), false);
