@@ -358,3 +358,4 @@ runner:  # experiment runner
   min_speed_for_timeout: 0.04             # [m/s] time limit = course length / this + margin
   timeout_margin: 30.0                    # [s] added to the time limit
   perception_in_all_modes: true           # run stereo perception also where adaptation ignores it
+  vio_log: false                          # record the odometry's inputs in vio_log/ for weaver vio-replay

@@ -6,6 +6,7 @@ if(TARGET weaver)
     experiment_survives_crash experiment_resume_after_kill bad_set_override
     bad_calibration_data
     calibrate_fits_shipped_tuples run_leg_inertial_odometry experiment_variants
+    vio_replay_of_a_run
     run_interrupted_by_signal run_with_faults experiment_faults_campaign run_disk_full)
   foreach(case ${_cli_cases})
     add_test(NAME cli.${case}

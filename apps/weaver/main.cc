@@ -10,6 +10,7 @@
 #include "weaver/common/config.h"
 #include "weaver/experiments/commands.h"
 #include "weaver/experiments/view_command.h"  // viewer, mjcf, scenarios, --version (issue 15)
+#include "weaver/experiments/vio_replay.h"
 #include "weaver/hardware/commands.h"
 
 namespace {
@@ -149,6 +150,17 @@ int main(int argc, char** argv) {
   calibrate_cmd->add_option("--out", calibrate.out_path, "YAML file for the coefficients")
       ->required();
 
+  ex::VioReplayOptions replay;
+  auto* replay_cmd = app.add_subcommand(
+      "vio-replay", "run a recorded odometry log (runner.vio_log) through the odometry again");
+  replay_cmd->add_option("log", replay.log_dir, "the run's vio_log directory")->required();
+  replay_cmd->add_option("--config", replay.config_path,
+                         "YAML configuration (default: the run's config.yaml beside the log)");
+  replay_cmd->add_option("--set", replay.overrides,
+                         "override one config value, key.path=value (repeatable, strict)");
+  replay_cmd->add_option("--out", replay.out_dir, "write frames.csv and replay.json here");
+  replay_cmd->add_flag("--json", replay.json, "print replay.json instead of the table");
+
   ex::BenchOptions bench;
   auto* bench_cmd = app.add_subcommand("bench", "performance figures");
   bench_cmd->add_flag("--json", bench.json, "machine-readable output");
@@ -201,6 +213,7 @@ int main(int argc, char** argv) {
     if (*terrain_cmd) return ex::TerrainCommand(terrain);
     if (*calibrate_cmd) return ex::CalibrateCommand(calibrate);
     if (*bench_cmd) return ex::BenchCommand(bench);
+    if (*replay_cmd) return ex::VioReplayCommand(replay);
     if (*robot_cmd) return weaver::apps::RobotCommand(robot);
     if (int code = 0; hardware->Run(&code)) return code;
   } catch (const weaver::ConfigError& e) {

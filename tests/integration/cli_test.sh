@@ -113,6 +113,43 @@ for k in ["mean", "median", "max", "pairs", "length_m"]:
 assert any("leg-inertial" in a for a in s["approximations"])
 PY
     ;;
+  vio_replay_of_a_run)
+    # A run records its odometry's inputs; the replay with the run's config is the run's window
+    # to the last bit, a variant differs, and bad input exits 2 naming what is wrong.
+    expect_exit 0 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
+      --max-time 6 --set runner.vio_log=true --out "$tmp/r" --no-progress
+    [ -s "$tmp/r/vio_log/log.csv" ] || fail "no vio_log/log.csv"
+    ls "$tmp/r/vio_log/frames/" | grep -q '_l.png' || fail "no frame images"
+    expect_exit 0 "$weaver" vio-replay "$tmp/r/vio_log" --json --out "$tmp/p"
+    python3 - "$tmp/out" "$tmp/p" <<'PY' || fail "replay with the run's config"
+import json, os, sys
+j = json.load(open(sys.argv[1]))
+assert j["config"].endswith("config.yaml"), j["config"]
+a = j["agreement"]
+assert a["frames_compared"] >= 20 and a["identical_states"] == a["frames_compared"], a
+assert j["frames_with_truth"] == j["frames"], j
+assert j["replay"] == j["online"], j
+assert 0.0 <= j["replay"]["drift_pct"] < 20.0, j["replay"]
+assert os.path.getsize(os.path.join(sys.argv[2], "frames.csv")) > 100
+assert json.load(open(os.path.join(sys.argv[2], "replay.json")))["frames"] == j["frames"]
+PY
+    expect_exit 0 "$weaver" vio-replay "$tmp/r/vio_log" --json --set vio.estimator.pixel_sigma=2.0
+    python3 - "$tmp/out" <<'PY' || fail "replay of a variant"
+import json, sys
+a = json.load(open(sys.argv[1]))["agreement"]
+assert a["identical_states"] < a["frames_compared"], a
+PY
+    expect_exit 2 "$weaver" vio-replay "$tmp/r/vio_log" --set vio.estimator.pixel_sigmaa=2
+    expect_err "vio.estimator.pixel_sigmaa: unknown key"
+    expect_exit 2 "$weaver" vio-replay "$tmp/nowhere"
+    expect_err "log.csv"
+    sed -i '3s/.*/imu_mount,0,zero,0/' "$tmp/r/vio_log/log.csv"
+    expect_exit 2 "$weaver" vio-replay "$tmp/r/vio_log"
+    expect_err "line 3: value 'zero' is not a number"
+    expect_exit 2 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
+      --max-time 1 --set runner.vio_log=true --set controller.odometry=leg-inertial --out "$tmp/q"
+    expect_err "runner.vio_log"
+    ;;
   experiment_survives_crash)
     # Seed 2's run is made to crash (test hook); seed 1's results must survive and be reported.
     # Navigation on ground truth here: the report's section for it is checked below.

@@ -17,6 +17,7 @@
 #include "weaver/experiments/recorder.h"
 #include "weaver/experiments/recording.h"
 #include "weaver/experiments/text_file.h"
+#include "weaver/experiments/vio_replay.h"
 #include "weaver/gait/gait_schedule.h"
 #include "weaver/model/robot_model.h"
 #include "weaver/navigation/path_follower.h"
@@ -30,6 +31,7 @@
 #include "weaver/stack/controller.h"
 #include "weaver/stack/fault_injector.h"
 #include "weaver/stack/vio_feed.h"
+#include "weaver/vio/odometry_log.h"
 #include "weaver/vio/vio_types.h"
 
 namespace weaver::experiments {
@@ -584,6 +586,8 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   const std::vector<Vec2> path = navigation::LapWaypoints(terrain.waypoints, request.laps);
   controller.SetPath(path);
   AddFaultAndLapLabels(!faults.specs.empty(), request.laps, &summary);
+  const std::unique_ptr<vio::OdometryLogWriter> vio_log =
+      OpenVioLog(config, request.out_dir, &controller);
   controller.SetInitialPose(StartPose(robot.world()));
 
   // The loop, measured and logged after every tick.
@@ -593,7 +597,12 @@ RunSummary RunScenario(const WeaverConfig& config_in, const RunRequest& request)
   const LoopResult loop = RunClosedLoop(
       injector, controller, options,
       [&](const stack::Measurements& m) { return OnTick(run, m, &log); },
-      [&](const stack::StereoFrame& frame) { DumpFrame(request, frame); });
+      [&](const stack::StereoFrame& frame) {
+        DumpFrame(request, frame);
+        if (vio_log)
+          vio_log->Truth(robot.world().time(), robot.world().X_WB().translation(),
+                         robot.world().q_WB());
+      });
   EndLoop(run, &log);
 
   // The summary, then the output files.

@@ -18,6 +18,9 @@ struct RunnerConfig {
   /// Render and process the stereo pair in every mode (the paper keeps vision running in all
   /// experiments, sec 5.4); false skips it in modes that do not use it (faster).
   bool perception_in_all_modes = true;
+  /// Record the visual-inertial odometry's inputs and results in the run's vio_log directory
+  /// (vio/odometry_log.h), for `weaver vio-replay`: about 0.1 MB per frame.
+  bool vio_log = false;
 
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
@@ -28,6 +31,8 @@ struct RunnerConfig {
     v.Field("timeout_margin", timeout_margin, {"s", {0.0, 1000.0}, "added to the time limit"});
     v.Field("perception_in_all_modes", perception_in_all_modes,
             {"-", {}, "run stereo perception also where adaptation ignores it"});
+    v.Field("vio_log", vio_log,
+            {"-", {}, "record the odometry's inputs in vio_log/ for weaver vio-replay"});
   }
 };
 

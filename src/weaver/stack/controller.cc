@@ -107,6 +107,12 @@ Controller::~Controller() = default;
 
 void Controller::SetPath(const std::vector<Vec2>& waypoints_W) { follower_.SetPath(waypoints_W); }
 
+bool Controller::set_vio_log(vio::OdometryLogWriter* log) {
+  if (!vio_feed_) return false;
+  vio_feed_->set_log(log);
+  return true;
+}
+
 void Controller::SetInitialPose(const estimation::PoseEstimate& initial) {
   leg_odometry_.Reset(initial);
   aligned_feet_.Reset();

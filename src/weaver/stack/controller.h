@@ -61,6 +61,7 @@ class VioFeed;
 }  // namespace weaver::stack
 
 namespace weaver::vio {
+class OdometryLogWriter;
 struct VioCounters;
 }  // namespace weaver::vio
 
@@ -261,6 +262,9 @@ class Controller {
   /// pose (setup; the start of the course). Without it, the odometry starts at the first tick
   /// from the external pose if there is one, else at the origin with the IMU attitude.
   void SetInitialPose(const estimation::PoseEstimate& initial);
+  /// Records the visual-inertial odometry's inputs and results into `log` (setup, before
+  /// SetInitialPose; vio/odometry_log.h). Returns false when this controller runs no VIO.
+  bool set_vio_log(vio::OdometryLogWriter* log);
 
   /// One control tick of length dt [s]. Never throws, never allocates. The goals are in
   /// commands() afterwards (held from the last good tick when the status is kRejected).

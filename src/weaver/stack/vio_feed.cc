@@ -59,6 +59,8 @@ VioFeed::VioFeed(const vio::VioConfig& config, const model::RobotModel& model)
 
 VioFeed::~VioFeed() = default;
 
+void VioFeed::set_log(vio::OdometryLogWriter* log) { odometry_->set_log(log); }
+
 void VioFeed::Start(const estimation::PoseEstimate& start) {
   vio::NavState s;
   s.stamp = start.stamp;

@@ -40,6 +40,7 @@ class Mat;
 }  // namespace cv
 
 namespace weaver::vio {
+class OdometryLogWriter;
 class VisualInertialOdometry;
 struct VioCounters;
 }  // namespace weaver::vio
@@ -55,6 +56,8 @@ class VioFeed {
   VioFeed(const VioFeed&) = delete;
   VioFeed& operator=(const VioFeed&) = delete;
 
+  /// Records the odometry's calls into `log` (vio/odometry_log.h; before Start).
+  void set_log(vio::OdometryLogWriter* log);
   /// Starts the odometry at `start` (pose of B; roll and pitch from the IMU), at rest.
   void Start(const estimation::PoseEstimate& start);
   /// One tick: queues the IMU and keeps the leg-inertial pose `leg_pose` (a new sample only

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "weaver/vio/odometry_log.h"
 #include "weaver/vio/so3.h"
 
 namespace weaver::vio {
@@ -37,6 +38,15 @@ VisualInertialOdometry::VisualInertialOdometry(const StereoRig& rig, const VioCo
 
 VisualInertialOdometry::~VisualInertialOdometry() = default;
 
+void VisualInertialOdometry::set_log(OdometryLogWriter* log) {
+  log_ = log;
+  imu_unlogged_ = leg_unlogged_ = 0;
+  if (log_ != nullptr) {
+    log_->Setup(rig_, Vec3(config_.estimator.p_BI[0], config_.estimator.p_BI[1],
+                           config_.estimator.p_BI[2]));
+  }
+}
+
 void VisualInertialOdometry::Initialize(const NavState& start_B) {
   estimator_->Initialize(start_B);
   tracker_->Reset();
@@ -50,6 +60,8 @@ void VisualInertialOdometry::Initialize(const NavState& start_B) {
   diverged_ = false;
   tracking_ = true;
   last_frame_stamp_ = last_tracking_stamp_ = last_imu_stamp_ = start_B.stamp;
+  imu_unlogged_ = leg_unlogged_ = 0;
+  if (log_ != nullptr) log_->Start(start_B, false);
 }
 
 void VisualInertialOdometry::Restart(const NavState& from_B) {
@@ -60,6 +72,7 @@ void VisualInertialOdometry::Restart(const NavState& from_B) {
   last_features_ = &empty_features_;
   diverged_ = false;
   ++counters_.restarts;
+  if (log_ != nullptr) log_->Start(from_B, true);
 }
 
 void VisualInertialOdometry::QueueImu(const ImuMeasurement& m) {
@@ -71,6 +84,7 @@ void VisualInertialOdometry::QueueImu(const ImuMeasurement& m) {
   imu_ring_[static_cast<std::size_t>((imu_head_ + imu_size_) % kImuRing)] = m;
   ++imu_size_;
   ++counters_.imu_queued;
+  imu_unlogged_ = std::min(imu_unlogged_ + 1, imu_size_);
 }
 
 void VisualInertialOdometry::QueueLegVelocity(const LegVelocity& v) {
@@ -81,6 +95,15 @@ void VisualInertialOdometry::QueueLegVelocity(const LegVelocity& v) {
   }
   leg_ring_[static_cast<std::size_t>((leg_head_ + leg_size_) % kLegRing)] = v;
   ++leg_size_;
+  leg_unlogged_ = std::min(leg_unlogged_ + 1, leg_size_);
+}
+
+void VisualInertialOdometry::LogQueued() {
+  for (int k = imu_size_ - imu_unlogged_; k < imu_size_; ++k)
+    log_->Imu(imu_ring_[static_cast<std::size_t>((imu_head_ + k) % kImuRing)]);
+  for (int k = leg_size_ - leg_unlogged_; k < leg_size_; ++k)
+    log_->Leg(leg_ring_[static_cast<std::size_t>((leg_head_ + k) % kLegRing)]);
+  imu_unlogged_ = leg_unlogged_ = 0;
 }
 
 Mat3 VisualInertialOdometry::DrainUpTo(double stamp) {
@@ -115,6 +138,10 @@ Mat3 VisualInertialOdometry::DrainUpTo(double stamp) {
 EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
                                                      const cv::Mat& right_gray, double stamp) {
   if (!initialized_) return EstimatorStatus::kNotInitialized;
+  if (log_ != nullptr) {
+    LogQueued();
+    log_->Frame(left_gray, right_gray, stamp);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const Mat3 R_BprevB = DrainUpTo(stamp);
   // The tracker's prior: a bearing in the current left camera, in the previous one.
@@ -164,6 +191,7 @@ EstimatorStatus VisualInertialOdometry::ProcessFrame(const cv::Mat& left_gray,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   counters_.frame_ms_sum += ms;
   counters_.frame_ms_max = std::max(counters_.frame_ms_max, ms);
+  if (log_ != nullptr) log_->Result(status, state_);
   return status;
 }
 

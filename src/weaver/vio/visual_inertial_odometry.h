@@ -31,6 +31,8 @@ class Mat;
 
 namespace weaver::vio {
 
+class OdometryLogWriter;
+
 /// Name of a VioHealth for logs and summary.json.
 const char* VioHealthName(VioHealth health);
 
@@ -48,6 +50,11 @@ class VisualInertialOdometry {
   VisualInertialOdometry(const VisualInertialOdometry&) = delete;
   VisualInertialOdometry& operator=(const VisualInertialOdometry&) = delete;
 
+  /// Records every call from now on into `log` (odometry_log.h; nullptr: stop), written at
+  /// camera rate: the samples queued since the last frame go out with the next frame. Give it
+  /// before Initialize, so that a replay starts where the odometry did. `log` must outlive its
+  /// use here.
+  void set_log(OdometryLogWriter* log);
   /// Starts at a known state of B (the start of the course); clears the rings and tracks.
   void Initialize(const NavState& start_B);
   /// After a divergence: starts the window and the tracks again at `from_B` (the stamp of the
@@ -78,6 +85,8 @@ class VisualInertialOdometry {
   /// Hands the queued samples up to `stamp` to the estimator; returns the rotation of B from
   /// the last frame to this one by the bias-corrected gyro (R_BprevB).
   Mat3 DrainUpTo(double stamp);
+  /// Writes the samples queued since the last frame to the log.
+  void LogQueued();
 
   StereoRig rig_;
   VioConfig config_;
@@ -100,6 +109,9 @@ class VisualInertialOdometry {
   bool tracking_ = false;
   double last_frame_stamp_ = 0.0;
   double last_tracking_stamp_ = 0.0;
+  OdometryLogWriter* log_ = nullptr;
+  int imu_unlogged_ = 0;  ///< the newest ring entries not yet in the log
+  int leg_unlogged_ = 0;
 };
 
 }  // namespace weaver::vio
