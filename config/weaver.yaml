@@ -257,6 +257,7 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
     init_leg_bias_sigma: 0.005            # [m/s] initial leg bias std (the calibration courses' largest mean bias)
     accel_range: 49.050000000000004       # [m/s^2] accelerometer full scale (3DM-GX3-25: 5 g)
     gyro_range: 5.235987755982989         # [rad/s] gyro full scale (3DM-GX3-25: 300 deg/s)
+    clip_sigma: 1.0                       # std of a saturated sample's unknown excess, in full scales (0: none; chosen)
     init_position_sigma: 0.001            # [m] initial position std
     init_rotation_sigma: 0.001            # [rad] initial attitude std
     init_velocity_sigma: 0.05             # [m/s] initial velocity std

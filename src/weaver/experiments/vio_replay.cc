@@ -96,6 +96,20 @@ std::string FramesCsv(const FrameTrajectories& t) {
   return csv.str();
 }
 
+// Every feature of every frame: its track id, pixel and disparity (-1: no left-right match).
+std::string FeaturesCsv(const std::vector<vio::ReplayedFrame>& frames) {
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "frame,stamp,id,u,v,disparity\n";
+  for (const vio::ReplayedFrame& f : frames) {
+    for (const vio::FeatureObservation& o : f.observations) {
+      csv << f.frame << ',' << f.stamp << ',' << o.id << ',' << o.uv_left.x() << ','
+          << o.uv_left.y() << ',' << o.disparity << '\n';
+    }
+  }
+  return csv.str();
+}
+
 // The run's configuration beside the log, unless one was named.
 std::string ConfigPathFor(const VioReplayOptions& o) {
   if (!o.config_path.empty()) return o.config_path;
@@ -166,6 +180,7 @@ int VioReplayCommand(const VioReplayOptions& o) {
   if (!o.out_dir.empty()) {
     std::filesystem::create_directories(o.out_dir);
     WriteAtomically(std::filesystem::path(o.out_dir) / "frames.csv", FramesCsv(t));
+    WriteAtomically(std::filesystem::path(o.out_dir) / "features.csv", FeaturesCsv(frames));
     WriteAtomically(std::filesystem::path(o.out_dir) / "replay.json", j.dump(2) + "\n");
   }
   if (o.json) {

@@ -32,7 +32,7 @@ struct VioReplayOptions {
   /// YAML configuration; empty: the config.yaml beside the log (the run's), else defaults.
   std::string config_path;
   std::vector<std::string> overrides;  ///< `--set key.path=value` (the variant)
-  std::string out_dir;                 ///< frames.csv and replay.json here ("": not written)
+  std::string out_dir;  ///< frames.csv, features.csv and replay.json here ("": not written)
   bool json = false;                   ///< print replay.json instead of the table
 };
 

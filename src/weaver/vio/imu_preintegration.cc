@@ -59,7 +59,8 @@ void ImuPreintegration::Reset(const Vec3& gyro_bias, const Vec3& accel_bias) {
   dp_dba_.setZero();
 }
 
-void ImuPreintegration::Integrate(const Vec3& omega_I, const Vec3& f_I, double dt) {
+void ImuPreintegration::Integrate(const Vec3& omega_I, const Vec3& f_I, double dt,
+                                  const Vec3& clip_sigma_a, const Vec3& clip_sigma_g) {
   if (!(dt > 0.0) || !std::isfinite(dt)) return;
   const Vec3 w = omega_I - gyro_bias_;
   const Vec3 a = f_I - accel_bias_;
@@ -87,6 +88,13 @@ void ImuPreintegration::Integrate(const Vec3& omega_I, const Vec3& f_I, double d
   const double q_a = noise_.accel_noise_density * noise_.accel_noise_density / dt;
   covariance_ =
       A * covariance_ * A.transpose() + q_g * B_g * B_g.transpose() + q_a * B_a * B_a.transpose();
+  // A held error of known std: variance sigma^2 per axis over the whole step (not a density).
+  if (clip_sigma_a.squaredNorm() > 0.0) {
+    covariance_ += B_a * clip_sigma_a.cwiseAbs2().asDiagonal() * B_a.transpose();
+  }
+  if (clip_sigma_g.squaredNorm() > 0.0) {
+    covariance_ += B_g * clip_sigma_g.cwiseAbs2().asDiagonal() * B_g.transpose();
+  }
 
   // Bias Jacobians (Forster eq 69): a bias change enters as -dw, -da. Position first: it
   // reads the velocity and rotation Jacobians of step k.

@@ -79,8 +79,12 @@ class ImuPreintegration {
   void Reset(const Vec3& gyro_bias, const Vec3& accel_bias);
   /// Adds one sample held over `dt` [s] (> 0): rate omega_I [rad/s], specific force f_I
   /// [m/s^2]. Updates the increments, the covariance (Forster eq 63) and the bias Jacobians
-  /// (eq 69). Non-positive or non-finite dt is ignored.
-  void Integrate(const Vec3& omega_I, const Vec3& f_I, double dt);
+  /// (eq 69). Non-positive or non-finite dt is ignored. `clip_sigma_a`, `clip_sigma_g`: per
+  /// axis, the std of an error the sample carries beyond the white noise [m/s^2], [rad/s] (a
+  /// sample at the device's full scale: the true value lay somewhere beyond it); it enters the
+  /// covariance as a discrete noise of that std held over dt.
+  void Integrate(const Vec3& omega_I, const Vec3& f_I, double dt,
+                 const Vec3& clip_sigma_a = Vec3::Zero(), const Vec3& clip_sigma_g = Vec3::Zero());
 
   /// Integrated time Delta t_ij [s].
   double dt() const { return dt_; }

@@ -186,6 +186,45 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
   EXPECT_LT(whitened.norm(), 0.35);
 }
 
+// A saturated sample's error held over its step (clip_sigma_a): the predicted covariance of the
+// velocity and position increments matches a Monte-Carlo of that error; the rotation's does not
+// change.
+TEST(ImuPreintegration, ASaturatedSamplesErrorEntersTheCovariance) {
+  const std::vector<Sample> samples = RandomSamples(20, 17);
+  const double dt = 0.01;
+  const Vec3 clip(1.5, 0.0, 49.05);  // [m/s^2]: z at the 3DM-GX3-25's full scale
+  constexpr std::size_t kClipped = 7;
+  ImuPreintegration nominal(ImuNoise{}, Vec3::Zero(), Vec3::Zero());
+  ImuPreintegration unclipped(ImuNoise{}, Vec3::Zero(), Vec3::Zero());
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    nominal.Integrate(samples[k].omega, samples[k].f, dt, k == kClipped ? clip : Vec3::Zero());
+    unclipped.Integrate(samples[k].omega, samples[k].f, dt);
+  }
+  std::mt19937 rng(19);
+  std::normal_distribution<double> g(0.0, 1.0);
+  constexpr int kRuns = 4000;
+  Mat6 sample_cov = Mat6::Zero();
+  for (int run = 0; run < kRuns; ++run) {
+    ImuPreintegration noisy(ImuNoise{}, Vec3::Zero(), Vec3::Zero());
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Vec3 error =
+          k == kClipped ? Vec3(clip.x() * g(rng), 0.0, clip.z() * g(rng)).eval() : Vec3::Zero();
+      noisy.Integrate(samples[k].omega, samples[k].f + error, dt);
+    }
+    Vec6 e;
+    e << noisy.delta_v() - nominal.delta_v(), noisy.delta_p() - nominal.delta_p();
+    sample_cov += e * e.transpose() / kRuns;
+  }
+  const Mat9 added = nominal.covariance() - unclipped.covariance();
+  EXPECT_LT((added.block<3, 3>(0, 0).norm()), 1e-18);  // rotation: untouched
+  const Mat6 P = added.block<6, 6>(3, 3);
+  EXPECT_NEAR(P(2, 2), std::pow(clip.z() * dt, 2), 0.05 * std::pow(clip.z() * dt, 2));
+  for (int i = 0; i < 6; ++i) {
+    if (P(i, i) < 1e-10) continue;  // the axis without an error (y): nothing to compare
+    EXPECT_NEAR(sample_cov(i, i) / P(i, i), 1.0, 0.10) << "row " << i;
+  }
+}
+
 // (d) At rest the specific force balances gravity: no motion is predicted.
 TEST(ImuPreintegration, StaticCaseKeepsGravityBalance) {
   const Mat3 R_WI = ExpSO3(Vec3(0.2, -0.1, 1.0));

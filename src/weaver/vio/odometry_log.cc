@@ -364,6 +364,7 @@ std::vector<ReplayedFrame> ReplayOdometryLog(const OdometryLog& log, const VioCo
         for (const FeatureObservation& o : features.features) r.matched += o.disparity > 0.0;
         r.tracked = features.tracked;
         r.rejected = features.rejected;
+        r.observations = features.features;
         frames.push_back(r);
         break;
       }

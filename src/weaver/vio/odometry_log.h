@@ -110,10 +110,11 @@ struct ReplayedFrame {
   bool has_truth = false;
   Vec3 p_truth = Vec3::Zero();
   Eigen::Quaterniond q_truth = Eigen::Quaterniond::Identity();
-  int features = 0;  ///< features the replay's front end handed on
-  int matched = 0;   ///< of those, with a left-right match
-  int tracked = 0;   ///< carried over from the previous frame
-  int rejected = 0;  ///< dropped as outliers
+  int features = 0;                              ///< features the replay's front end handed on
+  int matched = 0;                               ///< of those, with a left-right match
+  int tracked = 0;                               ///< carried over from the previous frame
+  int rejected = 0;                              ///< dropped as outliers
+  std::vector<FeatureObservation> observations;  ///< what the front end handed on
 };
 
 /// Replays `log` through a fresh odometry with `config` (its estimator.p_BI replaced by the

@@ -557,13 +557,25 @@ void SlidingWindowEstimator::IntegrateImu(double t0, double t1, ImuPreintegratio
     if (lo >= t1) break;
     const double a = std::max(lo, t0);
     const double b = std::min(hi, t1);
-    if (b > a) pre->Integrate(imu_[k].omega_I, imu_[k].f_I, b - a);
+    if (b > a) {
+      const ImuMeasurement& m = imu_[k];
+      pre->Integrate(m.omega_I, m.f_I, b - a, ClipSigma(m.f_I, config_.accel_range),
+                     ClipSigma(m.omega_I, config_.gyro_range));
+    }
   }
+}
+
+// Per axis: 0 within the full scale, clip_sigma full scales at it (the true value lay beyond).
+Vec3 SlidingWindowEstimator::ClipSigma(const Vec3& sample, double range) const {
+  Vec3 sigma = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(sample[i]) >= kFullScale * range) sigma[i] = config_.clip_sigma * range;
+  }
+  return sigma;
 }
 
 // Whether a sample that holds somewhere in [t0, t1] (IntegrateImu's rule) is at full scale.
 bool SlidingWindowEstimator::SaturatedBetween(double t0, double t1) const {
-  constexpr double kFullScale = 0.999;  // the device rounds to float32 at its range
   const std::size_t n = imu_.size();
   for (std::size_t k = 0; k < n; ++k) {
     const bool before = k + 1 < n && imu_[k + 1].stamp <= t0;

@@ -359,6 +359,47 @@ TEST(SlidingWindowEstimator, NoVelocityShiftAcrossASaturatedImuSample) {
   }
 }
 
+// Two samples at the accelerometer's full scale (a foot impact whose 10 ms averages lay beyond
+// it: the readings are wrong by tens of m/s^2) while vision is weak (few features, no legs):
+// with the clipped samples' error in the covariance (clip_sigma) the window follows vision
+// across them; taken for the truth they carry it off by the lost impulse.
+TEST(SlidingWindowEstimator, ASaturatedImpactDoesNotCarryTheWindowOff) {
+  SyntheticConfig sc;
+  sc.duration = 4.0;
+  sc.max_features = 20;
+  sc.outlier_fraction = 0.0;
+  const SyntheticSequence seq(sc);
+  std::vector<ImuMeasurement> clipped = seq.imu();
+  for (ImuMeasurement& m : clipped) {
+    if (m.stamp > 1.505 && m.stamp < 1.525) m.f_I.z() = EstimatorConfig{}.accel_range;
+  }
+  // The largest position error after the impact [m].
+  const auto worst_after = [&](const std::vector<ImuMeasurement>& imu, double clip_sigma) {
+    EstimatorConfig config = ConfigFor(seq);
+    config.clip_sigma = clip_sigma;
+    SlidingWindowEstimator est(seq.rig(), config);
+    est.Initialize(seq.TrueState(0.0));
+    std::size_t i_imu = 0;
+    double worst = 0.0;
+    for (const FrameFeatures& frame : seq.frames()) {
+      while (i_imu < imu.size() && imu[i_imu].stamp <= frame.stamp) est.AddImu(imu[i_imu++]);
+      EXPECT_NE(est.AddFrame(frame), EstimatorStatus::kRejected);
+      const double error = (est.latest().p_WB - seq.TrueState(frame.stamp).p_WB).norm();
+      if (frame.stamp > 1.5) worst = std::max(worst, error);
+    }
+    return worst;
+  };
+  const double no_impact = worst_after(seq.imu(), 1.0);
+  const double as_read = worst_after(clipped, 0.0);
+  const double with_clip_sigma = worst_after(clipped, 1.0);
+  std::printf(
+      "after the impact: max error %.4f m without it, %.4f m taken as read, %.4f m with "
+      "clip_sigma\n",
+      no_impact, as_read, with_clip_sigma);
+  EXPECT_GT(as_read, 10.0 * no_impact);
+  EXPECT_LT(with_clip_sigma, no_impact + 0.01);
+}
+
 TEST(SlidingWindowEstimator, BadInputGivesAStatusNotAThrow) {
   SyntheticConfig sc;
   sc.duration = 2.0;

@@ -55,6 +55,11 @@ struct EstimatorConfig {
   /// legs' instant across it (the walking robot's foot impacts reach 5 g in the 10 ms average).
   double accel_range = 5.0 * kGravity;
   double gyro_range = DegToRad(300.0);
+  /// A saturated sample's unknown excess, as a std per axis in full scales [-]: its error in
+  /// the preintegration's covariance, so that the window does not take the clipped value for
+  /// the truth (chosen: an impact's 10 ms average lies beyond the scale by up to about one more
+  /// full scale; 61 m/s^2 in norm at the testbed's worst stumble against the 49 m/s^2 range).
+  double clip_sigma = 1.0;
   double init_position_sigma = 1e-3;   ///< prior std of the initial position [m]
   double init_rotation_sigma = 1e-3;   ///< prior std of the initial attitude [rad]
   double init_velocity_sigma = 0.05;   ///< prior std of the initial velocity [m/s]
@@ -111,6 +116,10 @@ struct EstimatorConfig {
             {"m/s^2", {1.0, 1000.0}, "accelerometer full scale (3DM-GX3-25: 5 g)"});
     v.Field("gyro_range", gyro_range,
             {"rad/s", {0.1, 100.0}, "gyro full scale (3DM-GX3-25: 300 deg/s)"});
+    v.Field("clip_sigma", clip_sigma,
+            {"-",
+             {0.0, 100.0},
+             "std of a saturated sample's unknown excess, in full scales (0: none; chosen)"});
     v.Field("init_position_sigma", init_position_sigma,
             {"m", {1e-9, 10.0}, "initial position std"});
     v.Field("init_rotation_sigma", init_rotation_sigma,
