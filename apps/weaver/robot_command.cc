@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "weaver/adaptation/adaptation.h"
@@ -12,6 +13,7 @@
 #include "weaver/experiments/fault_summary.h"
 #include "weaver/experiments/run_summary.h"
 #include "weaver/experiments/text_file.h"
+#include "weaver/experiments/vio_replay.h"
 #include "weaver/experiments/weaver_config.h"
 #include "weaver/hardware/dynamixel_robot.h"
 #include "weaver/hardware/hardware_config.h"
@@ -20,6 +22,7 @@
 #include "weaver/sim/scenario.h"
 #include "weaver/sim/terrain.h"
 #include "weaver/stack/controller.h"
+#include "weaver/vio/odometry_log.h"
 
 namespace weaver::apps {
 
@@ -154,6 +157,9 @@ int RobotCommand(const RobotOptions& o) {
   summary.message = "did not start";
   stack::Controller controller(config.stack, model);
   controller.SetPath(scenario.waypoints);
+  // runner.vio_log: the odometry's inputs for `weaver vio-replay` (no truth on the robot).
+  const std::unique_ptr<vio::OdometryLogWriter> vio_log =
+      experiments::OpenVioLog(config, o.out_dir, &controller);
   const estimation::PoseEstimate start = StartPose(config);
   controller.SetInitialPose(start);
 

@@ -139,6 +139,13 @@ import json, sys
 a = json.load(open(sys.argv[1]))["agreement"]
 assert a["identical_states"] < a["frames_compared"], a
 PY
+    # A robot's log has no truth: the replay reports only its agreement with the run.
+    mkdir -p "$tmp/robot" && cp -r "$tmp/r/vio_log" "$tmp/robot/" && cp "$tmp/r/config.yaml" "$tmp/robot/"
+    grep -v '^truth,' "$tmp/r/vio_log/log.csv" > "$tmp/robot/vio_log/log.csv"
+    expect_exit 0 "$weaver" vio-replay "$tmp/robot/vio_log"
+    grep -q "none with the truth" "$tmp/out" || fail "replay of a log without truth"
+    expect_exit 0 "$weaver" vio-replay "$tmp/robot/vio_log" --json
+    python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert 'replay' not in j and j['agreement']['identical_states'] == j['frames'], j" "$tmp/out" || fail "json without truth"
     expect_exit 2 "$weaver" vio-replay "$tmp/r/vio_log" --set vio.estimator.pixel_sigmaa=2
     expect_err "vio.estimator.pixel_sigmaa: unknown key"
     expect_exit 2 "$weaver" vio-replay "$tmp/nowhere"

@@ -121,6 +121,11 @@ std::string ConfigPathFor(const VioReplayOptions& o) {
 void PrintTable(const nlohmann::json& j) {
   std::printf("vio-replay %s (config %s)\n", j["log"].get<std::string>().c_str(),
               j["config"].get<std::string>().c_str());
+  if (j["frames_with_truth"].get<int>() == 0) {
+    std::printf("frames %d, none with the truth (a robot's log): nothing judged\n",
+                j["frames"].get<int>());
+    return;
+  }
   std::printf("frames %d (with truth %d), distance %.2f m\n", j["frames"].get<int>(),
               j["frames_with_truth"].get<int>(), j["replay"]["distance_m"].get<double>());
   std::printf("%-8s %10s %14s %12s %8s %14s\n", "", "drift_pct", "final_error_m", "max_error_m",
@@ -170,13 +175,16 @@ int VioReplayCommand(const VioReplayOptions& o) {
       {"overrides", o.overrides},
       {"frames", static_cast<int>(frames.size())},
       {"frames_with_truth", static_cast<int>(t.frames.size())},
-      {"replay", ErrorsJson(t.replay, t.truth)},
-      {"online", ErrorsJson(t.online, t.truth)},
       {"agreement", AgreementJson(frames)},
       {"note",
        "the window's state at each frame against the truth at that frame (camera rate), "
        "start-anchored; a run's summary.json judges the navigation pose at the log rate "
        "instead, so its figures differ a little"}};
+  // A robot's log has no truth: only the agreement with the run is reported.
+  if (!t.frames.empty()) {
+    j["replay"] = ErrorsJson(t.replay, t.truth);
+    j["online"] = ErrorsJson(t.online, t.truth);
+  }
   if (!o.out_dir.empty()) {
     std::filesystem::create_directories(o.out_dir);
     WriteAtomically(std::filesystem::path(o.out_dir) / "frames.csv", FramesCsv(t));
