@@ -3,7 +3,7 @@ weaver_add_module(experiments
   SOURCES metrics.cc run_summary.cc fault_summary.cc fault_table.cc aggregate.cc timeseries.cc report.cc slope_report.cc run.cc commands.cc
           estimated_run_log.cc trajectory_error.cc odometry_report.cc leg_velocity_check.cc
           terrain_command.cc bench.cc closed_loop.cc recorder.cc campaign.cc campaign_backends.cc text_file.cc
-          recording.cc base64.cc report_charts.cc run_recorder.cc view_command.cc live_view.cc ellipsoid_analysis.cc slope_table.cc vio_replay.cc run_odometry.cc
+          recording.cc recording_poses.cc base64.cc report_charts.cc run_recorder.cc view_command.cc live_view.cc ellipsoid_analysis.cc slope_table.cc vio_replay.cc run_odometry.cc
           ${WEAVER_VIEWER_CC}
   PUBLIC_DEPS weaver::stack weaver::sim weaver::common
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
@@ -38,7 +38,7 @@ target_link_libraries(weaver_experiments PRIVATE PkgConfig::HTTPLIB Threads::Thr
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR WEAVER_FUZZ)
   add_executable(config_fuzz fuzz_config.cc ${PROJECT_SOURCE_DIR}/src/weaver/common/config.cc)
   target_link_libraries(config_fuzz PRIVATE weaver::stack weaver::model yaml-cpp)
-  add_executable(recording_fuzz fuzz_recording.cc recording.cc base64.cc timeseries.cc)
+  add_executable(recording_fuzz fuzz_recording.cc recording.cc recording_poses.cc base64.cc timeseries.cc)
   target_link_libraries(recording_fuzz PRIVATE weaver::sim weaver::stack
                                                nlohmann_json::nlohmann_json)
   foreach(_fuzz config_fuzz recording_fuzz)
