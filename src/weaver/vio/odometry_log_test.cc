@@ -1,6 +1,7 @@
 #include "weaver/vio/odometry_log.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -79,9 +80,22 @@ struct Walk {
   }
 };
 
+// The directories this process made, removed when it ends.
+struct TempDirs {
+  std::vector<std::filesystem::path> dirs;
+  ~TempDirs() {
+    std::error_code ignored;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ignored);
+  }
+};
+
+// A directory of this process's own: ctest runs the tests of this file in parallel processes.
 std::string TempLogDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / name;
+  static TempDirs made;
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
+  made.dirs.push_back(dir);
   return dir.string();
 }
 
