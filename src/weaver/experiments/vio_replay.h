@@ -33,7 +33,7 @@ struct VioReplayOptions {
   std::string config_path;
   std::vector<std::string> overrides;  ///< `--set key.path=value` (the variant)
   std::string out_dir;  ///< frames.csv, features.csv and replay.json here ("": not written)
-  bool json = false;                   ///< print replay.json instead of the table
+  bool json = false;    ///< print replay.json instead of the table
 };
 
 /// `weaver vio-replay`: replays the log; prints the drift of the replay and of the run's own
