@@ -4,7 +4,7 @@
 # the tests and benchmarks use.
 weaver_add_module(vio
   SOURCES affine_patch_refiner.cc feature_tracker.cc feature_tracker_motion.cc imu_preintegration.cc factors.cc marginalization.cc odometry_log.cc
-          row_disparity.cc sliding_window_estimator.cc visual_inertial_odometry.cc synthetic_plane.cc
+          row_disparity.cc sliding_window_estimator.cc sliding_window_imu.cc visual_inertial_odometry.cc synthetic_plane.cc
           synthetic_sequence.cc
   PUBLIC_DEPS weaver::common ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(weaver_vio SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

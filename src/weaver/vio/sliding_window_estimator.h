@@ -167,9 +167,6 @@ class SlidingWindowEstimator {
   void IntegrateImu(double t0, double t1, ImuPreintegration* pre) const;
   Vec3 GyroAt(double t) const;
   bool SaturatedBetween(double t0, double t1) const;
-  /// A sample at its full scale counts from this share of `range` [-] (the device rounds to
-  /// float32 at its range).
-  static constexpr double kFullScale = 0.999;
   /// The std of a sample's error beyond its full scale, per axis (vio.estimator.clip_sigma).
   Vec3 ClipSigma(const Vec3& sample, double range) const;
   ImuState StateOf(const Keyframe& kf) const;
