@@ -55,6 +55,11 @@ bool OdometryAnchor::Correct(const PoseEstimate& base_at_fix, const PoseEstimate
   return true;
 }
 
+Vec3 OdometryAnchor::FixToBase(const Vec3& v) const {
+  // fused = Rz(target.dyaw) base + target.d, and a fix f stands for Rz(link.dyaw) f + link.d.
+  return RotateZ((linked_ ? link_.dyaw : 0.0) - target_.dyaw, v);
+}
+
 PoseEstimate OdometryAnchor::Apply(const PoseEstimate& base, double dt) {
   // Glide in the fused pose of this tick, not in (d, dyaw): a yaw change of the correction
   // rotates about the world origin, and blending it there would swing the pose far from it.

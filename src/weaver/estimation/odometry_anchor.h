@@ -46,6 +46,10 @@ class OdometryAnchor {
   /// The fused pose of this tick's `base`; advances the glide by `dt` [s].
   PoseEstimate Apply(const PoseEstimate& base, double dt);
 
+  /// A vector `v` of the fixes' frame (a velocity, say) in the base's frame: the base moving by
+  /// it moves the target's fused pose by v mapped into the fixes' frame under the link.
+  Vec3 FixToBase(const Vec3& v) const;
+
   /// The correction in use.
   const PlanarCorrection& correction() const { return current_; }
   /// The correction the glide moves towards.

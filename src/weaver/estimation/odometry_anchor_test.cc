@@ -126,5 +126,36 @@ TEST(OdometryAnchorTest, AfterRelinkOnlyTheFixesMotionCorrects) {
   EXPECT_NEAR(followed.yaw, 1.0, 1e-12);
 }
 
+// A velocity of the estimator's frame, moved into the base's frame, moves the fused pose as the
+// estimator says: by itself while the fixes are followed, and turned by the link after a relink.
+TEST(OdometryAnchorTest, AFixFramesVectorMovesTheFusedPoseAsTheFixesSay) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);
+  std::uniform_real_distribution<double> a(-kPi, kPi);
+  for (int i = 0; i < 100; ++i) {
+    OdometryAnchor anchor(0.5);
+    const PoseEstimate base = Pose(u(rng), u(rng), 0.1 * u(rng), a(rng));
+    ASSERT_TRUE(anchor.Correct(base, Pose(u(rng), u(rng), 0.1 * u(rng), a(rng))));
+    const Vec3 v(u(rng), u(rng), 0.1 * u(rng));
+    PoseEstimate moved = base;
+    moved.p_WB += anchor.FixToBase(v);
+    const Vec3 fused_step =
+        ApplyCorrection(anchor.target(), moved).p_WB - ApplyCorrection(anchor.target(), base).p_WB;
+    EXPECT_LT((fused_step - v).norm(), 1e-9);
+  }
+  // The relinked case of AfterRelinkOnlyTheFixesMotionCorrects: the estimator heads 1 rad where
+  // the fused pose heads 0, so a step along the estimator's heading is a step along x.
+  OdometryAnchor anchor(0.5);
+  ASSERT_TRUE(anchor.Correct(Pose(1.0, 0.0, 0.1, 0.0), Pose(1.0, 0.2, 0.1, 0.0)));
+  anchor.Relink();
+  const PoseEstimate base = Pose(2.0, 0.0, 0.1, 0.0);
+  ASSERT_TRUE(anchor.Correct(base, Pose(5.0, -3.0, 0.1, 1.0)));
+  PoseEstimate moved = base;
+  moved.p_WB += anchor.FixToBase(Vec3(std::cos(1.0), std::sin(1.0), 0.0));
+  const Vec3 step =
+      ApplyCorrection(anchor.target(), moved).p_WB - ApplyCorrection(anchor.target(), base).p_WB;
+  EXPECT_LT((step - Vec3(1.0, 0.0, 0.0)).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace weaver::estimation

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "weaver/vio/so3.h"
 #include "weaver/vio/visual_inertial_odometry.h"
 
 namespace weaver::stack {
@@ -55,6 +56,7 @@ VioFeed::VioFeed(const vio::VioConfig& config, const model::RobotModel& model)
   const model::StereoIntrinsics& k = model.camera_intrinsics();
   buffers_->left.create(k.height, k.width, CV_8UC1);
   buffers_->right.create(k.height, k.width, CV_8UC1);
+  p_BI_ = Vec3(config_.estimator.p_BI[0], config_.estimator.p_BI[1], config_.estimator.p_BI[2]);
 }
 
 VioFeed::~VioFeed() = default;
@@ -72,6 +74,9 @@ void VioFeed::Start(const estimation::PoseEstimate& start) {
   leg_history_[0] = LegSample{start.stamp, start.p_WB, false, 0.0};
   leg_newest_ = 0;
   leg_samples_ = 1;
+  base_ = start;
+  last_leg_p_ = start.p_WB;
+  carry_.valid = false;
   started_ = true;
 }
 
@@ -88,7 +93,39 @@ estimation::PoseEstimate VioFeed::Tick(const Measurements& m,
         LegSample{leg_pose.stamp, leg_pose.p_WB, support, carried};
     leg_samples_ = std::min(leg_samples_ + 1, kLegHistory);
   }
-  return anchor_.Apply(leg_pose, dt);
+  AdvanceBase(leg_pose, dt);
+  return anchor_.Apply(BaseOf(leg_pose), dt);
+}
+
+void VioFeed::AdvanceBase(const estimation::PoseEstimate& leg_pose, double dt) {
+  if (config_.between_frames == vio::BetweenFrames::kLegs) return;
+  Vec3 step = Vec3::Zero();
+  if (carry_.valid) {
+    // The point B moves with v_WB = v_WI - R_WI (omega_I x p_BI), in the window's frame.
+    step = anchor_.FixToBase((carry_.v_WI - carry_.R_WI * carry_.omega_I.cross(p_BI_)) * dt);
+  } else if (leg_pose.valid) {
+    step = leg_pose.p_WB - last_leg_p_;
+  }
+  if (leg_pose.valid) last_leg_p_ = leg_pose.p_WB;
+  const Vec3 p = base_.p_WB + step;
+  base_ = leg_pose;
+  base_.p_WB = p;
+}
+
+const estimation::PoseEstimate& VioFeed::BaseOf(const estimation::PoseEstimate& leg_pose) const {
+  return config_.between_frames == vio::BetweenFrames::kLegs ? leg_pose : base_;
+}
+
+void VioFeed::StartCarry(const vio::NavState& s) {
+  if (config_.between_frames == vio::BetweenFrames::kLegs) return;
+  carry_.valid = s.v_WB.allFinite() && s.v_WB.norm() < config_.estimator.max_speed;
+  carry_.fix_stamp = s.stamp;
+  carry_.stamp = s.stamp;
+  carry_.R_WI = s.q_WB.toRotationMatrix();
+  carry_.gyro_bias = s.gyro_bias;
+  carry_.accel_bias = s.accel_bias;
+  carry_.omega_I = last_gyro_ - s.gyro_bias;
+  carry_.v_WI = s.v_WB + carry_.R_WI * carry_.omega_I.cross(p_BI_);
 }
 
 void VioFeed::QueueImu(const ImuSample& imu) {
@@ -97,6 +134,24 @@ void VioFeed::QueueImu(const ImuSample& imu) {
   // The odometry holds a sample from its stamp to the next one's: the start of the period the
   // device averaged it over.
   odometry_->QueueImu(vio::ImuMeasurement{imu.stamp - imu.period, imu.omega_I, imu.f_I});
+  last_gyro_ = imu.omega_I;
+  if (!carry_.valid) return;
+  if (imu.stamp - carry_.fix_stamp > config_.blind_after) {
+    carry_.valid = false;  // no fix for too long: the legs carry the pose
+    return;
+  }
+  // The part of the sample's period after the instant integrated to (an instantaneous sample
+  // holds from there).
+  const double from =
+      imu.period > 0.0 ? std::max(imu.stamp - imu.period, carry_.stamp) : carry_.stamp;
+  const double h = imu.stamp - from;
+  if (h <= 0.0) return;
+  carry_.omega_I = imu.omega_I - carry_.gyro_bias;
+  carry_.v_WI += (carry_.R_WI * (imu.f_I - carry_.accel_bias) + vio::kGravity_W) * h;
+  carry_.R_WI = carry_.R_WI * vio::ExpSO3(carry_.omega_I * h);
+  carry_.stamp = imu.stamp;
+  if (!carry_.v_WI.allFinite() || carry_.v_WI.norm() >= config_.estimator.max_speed)
+    carry_.valid = false;
 }
 
 // The stance legs' velocity over the period ending at the newest tick, in B of that tick: yaw
@@ -139,7 +194,8 @@ bool VioFeed::QueueLegVelocity(const estimation::PoseEstimate& leg_pose) {
 // (at rest otherwise), with the biases of the last frame that did not diverge.
 void VioFeed::Restart(double stamp, const estimation::PoseEstimate& leg_pose, bool legs_fresh) {
   if (config_.restart_interval <= 0.0 || stamp - last_start_ < config_.restart_interval) return;
-  const estimation::PoseEstimate nav = estimation::ApplyCorrection(anchor_.correction(), leg_pose);
+  const estimation::PoseEstimate nav =
+      estimation::ApplyCorrection(anchor_.correction(), BaseOf(leg_pose));
   vio::NavState s;
   s.stamp = stamp;
   s.p_WB = nav.p_WB;
@@ -185,6 +241,7 @@ bool VioFeed::ProcessGray(const cv::Mat& left, const cv::Mat& right, double stam
                           const estimation::PoseEstimate& leg_pose, bool legs_fresh) {
   const vio::EstimatorStatus status = odometry_->ProcessFrame(left, right, stamp);
   if (status == vio::EstimatorStatus::kDiverged) {
+    carry_.valid = false;
     Restart(stamp, leg_pose, legs_fresh);
     return false;
   }
@@ -196,6 +253,7 @@ bool VioFeed::ProcessGray(const cv::Mat& left, const cv::Mat& right, double stam
     // The window runs on the IMU and the legs alone: the legs carry the pose, and the next
     // frame that tracks is linked to where they brought it.
     anchor_.Relink();
+    carry_.valid = false;
     return false;
   }
   const vio::NavState& s = odometry_->state();
@@ -203,7 +261,9 @@ bool VioFeed::ProcessGray(const cv::Mat& left, const cv::Mat& right, double stam
   fix.p_WB = s.p_WB;
   fix.yaw = ToRollPitchYaw(s.q_WB.toRotationMatrix()).yaw;
   fix.stamp = stamp;
-  return anchor_.Correct(leg_pose, fix);
+  if (!anchor_.Correct(BaseOf(leg_pose), fix)) return false;
+  StartCarry(s);
+  return true;
 }
 
 vio::VioHealth VioFeed::health(double t) const { return odometry_->health(t); }

@@ -4,14 +4,20 @@
 /// camera-rate fixes become the control-rate navigation pose.
 ///
 ///   tick:  the IMU sample (when a new one arrived) is queued and the leg-inertial pose is
-///          kept in a fixed history; the navigation pose is the leg-inertial pose under the
-///          OdometryAnchor's correction.
+///          kept in a fixed history; the navigation pose is the base pose under the
+///          OdometryAnchor's correction. The base takes roll, pitch and yaw from the
+///          leg-inertial pose; its position moves (vio.between_frames: imu) with the
+///          window's velocity at its last fix, carried on sample by sample with the IMU's
+///          bias-corrected specific force and rate, or (legs, and with imu while no fix of
+///          the last vio.blind_after is held, or after a restart) with the leg-inertial
+///          displacement. So between frames the pose does not run ahead where the feet slide.
 ///   frame: the stance legs' body velocity over the vio.leg_velocity_period that ends at the
 ///          frame's tick (leg-inertial displacement, expressed in B) is queued, so that every
 ///          keyframe whose period the legs supported, carrying vio.leg_min_support of the
 ///          robot's weight on average, gets its leg factor; then the RGB pair is
 ///          converted to gray and run through the odometry; its pose of B at the frame
-///          corrects the anchor against the leg-inertial pose of the same tick.
+///          corrects the anchor against the base pose of the same tick, and its velocity,
+///          attitude and biases restart the carry between frames.
 ///          When the window diverges (vio/sliding_window_estimator.h: a failed solve, a state
 ///          out of bounds, or a spell of disagreeing with the legs), it starts again from the
 ///          navigation pose of the frame's tick, at the legs' velocity and the last good
@@ -126,6 +132,29 @@ class VioFeed {
   /// from its status: restart, relink or correction. Returns whether the pose was corrected.
   bool ProcessGray(const cv::Mat& left, const cv::Mat& right, double stamp,
                    const estimation::PoseEstimate& leg_pose, bool legs_fresh);
+  /// The base pose of this tick (file comment), from the leg-inertial `leg_pose`.
+  void AdvanceBase(const estimation::PoseEstimate& leg_pose, double dt);
+  /// The pose the anchor corrects: the base, or the leg-inertial pose itself (legs).
+  const estimation::PoseEstimate& BaseOf(const estimation::PoseEstimate& leg_pose) const;
+  /// Starts carrying the window's state `s` (its newest frame) on with the IMU.
+  void StartCarry(const vio::NavState& s);
+
+  /// The window's velocity of I at its last fix, carried on with the IMU's samples.
+  struct Carry {
+    bool valid = false;
+    double fix_stamp = 0.0;          ///< stamp of the fix it started from [s]
+    double stamp = 0.0;              ///< integrated up to this instant [s]
+    Mat3 R_WI = Mat3::Identity();    ///< attitude of I (axes along B)
+    Vec3 v_WI = Vec3::Zero();        ///< velocity of I in W [m/s]
+    Vec3 omega_I = Vec3::Zero();     ///< bias-corrected rate of the newest sample [rad/s]
+    Vec3 gyro_bias = Vec3::Zero();   ///< the fix's [rad/s]
+    Vec3 accel_bias = Vec3::Zero();  ///< the fix's [m/s^2]
+  };
+  Carry carry_;
+  Vec3 p_BI_ = Vec3::Zero();        ///< the IMU's place in B [m]
+  Vec3 last_gyro_ = Vec3::Zero();   ///< raw rate of the newest IMU sample [rad/s]
+  estimation::PoseEstimate base_;   ///< the base pose of the newest tick
+  Vec3 last_leg_p_ = Vec3::Zero();  ///< the leg-inertial position of the newest tick
 
   std::array<LegSample, kLegHistory> leg_history_{};
   int leg_newest_ = -1;  ///< index of the newest sample

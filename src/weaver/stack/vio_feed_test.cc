@@ -178,6 +178,36 @@ TEST(VioFeedTest, AnImuSampleHoldsOverThePeriodItWasAveragedOver) {
   }
 }
 
+// The standing robot's legs start claiming 0.5 m/s one tick after a frame (feet sliding under a
+// body that stays put). Until the next frame the navigation pose moves with the window's
+// velocity at its fix, carried on by the IMU (vio.between_frames: imu): it stays. With the
+// legs between frames it runs 0.5 m/s ahead at once. Without any frame (no fix to carry), the
+// legs carry it in either case.
+TEST(VioFeedTest, BetweenFramesTheWindowsVelocityCarriesThePoseNotTheLegs) {
+  for (const vio::BetweenFrames between : {vio::BetweenFrames::kImu, vio::BetweenFrames::kLegs}) {
+    for (const StandingRobot::Camera camera :
+         {StandingRobot::Camera::kBlank, StandingRobot::Camera::kNone}) {
+      StandingRobot robot;
+      robot.camera = camera;
+      vio::VioConfig config;
+      config.between_frames = between;
+      const std::unique_ptr<VioFeed> feed = robot.StartFeed(config);
+      robot.RunUntil(*feed, 3.01, 0.0);  // the frame of 3.00 s was the last one
+      const Vec3 before = robot.last_nav;
+      robot.RunUntil(*feed, 3.17, 0.5);  // 0.16 s, no frame
+      const double moved = (robot.last_nav - before).norm();
+      std::printf("[ vio ] between frames: %s, %s: moved %.4f m\n",
+                  vio::kBetweenFramesNames[static_cast<int>(between)],
+                  camera == StandingRobot::Camera::kBlank ? "frames" : "no frames", moved);
+      if (between == vio::BetweenFrames::kImu && camera == StandingRobot::Camera::kBlank) {
+        EXPECT_LT(moved, 0.005);
+      } else {
+        EXPECT_NEAR(moved, 0.5 * 0.16, 0.006);
+      }
+    }
+  }
+}
+
 TEST(VioFeedTest, WithoutRestartsADivergenceIsLost) {
   StandingRobot robot;
   vio::VioConfig config;

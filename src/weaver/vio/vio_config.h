@@ -145,6 +145,14 @@ struct EstimatorConfig {
   }
 };
 
+/// What moves the navigation pose between two camera-rate fixes (stack/vio_feed.h).
+enum class BetweenFrames : std::uint8_t {
+  kImu = 0,   ///< the window's velocity at its last fix, carried on by the IMU's samples
+  kLegs = 1,  ///< the leg-inertial odometry's displacement (an ablation)
+};
+/// Names of BetweenFrames in config files (index = enumerator).
+inline constexpr std::array<const char*, 2> kBetweenFramesNames = {"imu", "legs"};
+
 /// Settings of the odometry as a whole (YAML section "vio").
 struct VioConfig {
   FeatureTrackerConfig tracker;  ///< front end
@@ -183,6 +191,15 @@ struct VioConfig {
   /// (chosen): on the grass course the robot stalls in the grass while its legs keep stepping,
   /// and legs alone then run metres ahead of the truth (docs/vio.md).
   bool correct_when_blind = true;
+  /// What carries the navigation pose from one fix to the next. imu (chosen): the window's
+  /// velocity at its fix, integrated on with the IMU's bias-corrected samples, as OKVIS's
+  /// implementation (Leutenegger et al. 2015) publishes IMU-rate states between frames; over a
+  /// 0.2 s frame period its error is about the window's velocity error times the period.
+  /// legs: the leg-inertial odometry's displacement, which runs ahead wherever the feet slide
+  /// (a robot stalled on a block while it keeps stepping), and the fix's glide then trails by
+  /// that rate times correction_time (docs/vio.md, "Between frames"). Without a fix within
+  /// blind_after, or after a restart, the legs carry the pose in either case.
+  BetweenFrames between_frames = BetweenFrames::kImu;
   /// A diverged window is started again from the navigation pose (stack/vio_feed.h) unless it
   /// diverged within this long of its last start; then the odometry is lost [s]; 0: never
   /// restarted (a divergence is lost). Chosen: five times leg_disagreement_time: a window that
@@ -214,6 +231,9 @@ struct VioConfig {
             {"s", {0.001, 60.0}, "time constant of a fix gliding into the pose (chosen)"});
     v.Field("correct_when_blind", correct_when_blind,
             {"-", {}, "frames with too few features correct the pose (chosen)"});
+    v.Enum("between_frames", between_frames, kBetweenFramesNames,
+           "what moves the navigation pose between fixes: imu (the window's velocity carried "
+           "on by the IMU, chosen) or legs (the leg-inertial displacement)");
     v.Field("restart_interval", restart_interval,
             {"s",
              {0.0, 3600.0},
