@@ -280,6 +280,8 @@ vio:  # stereo-visual-inertial-leg odometry (controller.odometry: vio)
   blind_after: 1.0                        # [s] no tracking frame this long: blind (chosen)
   correction_time: 0.5                    # [s] time constant of a fix gliding into the pose (chosen)
   correct_when_blind: true                # frames with too few features correct the pose (chosen)
+  stand_time: 8.0                         # [s] stand at least this long at the start, for the window to learn the gyro's bias at rest (chosen: measured on a calibration course)
+  between_frames: imu                     # what moves the navigation pose between fixes: imu (the window's velocity carried on by the IMU, chosen) or legs (the leg-inertial displacement) (imu|legs)
   restart_interval: 10.0                  # [s] a divergence restarts the window unless within this long of its last start (0: never; chosen)
 
 sim:  # MuJoCo simulation of the robot, sensors and power

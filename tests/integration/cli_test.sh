@@ -117,7 +117,7 @@ PY
     # A run records its odometry's inputs; the replay with the run's config is the run's window
     # to the last bit, a variant differs, and bad input exits 2 naming what is wrong.
     expect_exit 0 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode non-adaptive \
-      --max-time 6 --set runner.vio_log=true --out "$tmp/r" --no-progress
+      --max-time 6 --set runner.vio_log=true --set vio.stand_time=1 --out "$tmp/r" --no-progress
     [ -s "$tmp/r/vio_log/log.csv" ] || fail "no vio_log/log.csv"
     ls "$tmp/r/vio_log/frames/" | grep -q '_l.png' || fail "no frame images"
     expect_exit 0 "$weaver" vio-replay "$tmp/r/vio_log" --json --out "$tmp/p"
@@ -130,7 +130,13 @@ assert a["frames_compared"] >= 20 and a["identical_states"] == a["frames_compare
 assert j["frames_with_truth"] == j["frames"], j
 assert j["replay"] == j["online"], j
 assert 0.0 <= j["replay"]["drift_pct"] < 20.0, j["replay"]
-assert os.path.getsize(os.path.join(sys.argv[2], "frames.csv")) > 100
+import csv
+rows = list(csv.DictReader(open(os.path.join(sys.argv[2], "frames.csv"))))
+assert len(rows) == j["frames"], len(rows)
+# The window's gyro bias: learned from zero, within the 3DM-GX3-25's turn-on range (0.25 deg/s
+# 1-sigma per axis; 5 sigma is 0.022 rad/s).
+assert all(abs(float(r["gyro_bias_" + k])) < 0.022 for r in rows for k in "xyz")
+assert any(float(r["gyro_bias_z"]) != 0.0 for r in rows)
 assert json.load(open(os.path.join(sys.argv[2], "replay.json")))["frames"] == j["frames"]
 PY
     expect_exit 0 "$weaver" vio-replay "$tmp/r/vio_log" --json --set vio.estimator.pixel_sigma=2.0

@@ -150,8 +150,9 @@ nlohmann::json StageFigures(const WeaverConfig& config, const model::RobotModel&
 void FullStack(const WeaverConfig& config, const model::RobotModel& model,
                const sim::Terrain& terrain, double budget, nlohmann::json* j) {
   LoopOptions options;
-  // Stand for startup_time, then walk long enough for many foot-plane changes (~2 per stride).
-  options.max_time_s = config.stack.controller.startup_time + 10.0 * std::max(1.0, budget);
+  // Stand (controller.startup_time, vio.stand_time with the odometry), then walk long enough
+  // for many foot-plane changes (~2 per stride).
+  options.max_time_s = config.stack.stand_time() + 10.0 * std::max(1.0, budget);
   options.time_ticks = true;
   options.reserve_ticks =
       static_cast<std::size_t>(options.max_time_s * config.sim.physics.control_rate) + 16;

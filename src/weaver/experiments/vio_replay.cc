@@ -81,7 +81,8 @@ std::string FramesCsv(const FrameTrajectories& t) {
   std::ostringstream csv;
   csv.precision(9);
   csv << "frame,stamp,status,online_status,truth_x,truth_y,truth_yaw,x,y,yaw,online_x,online_y,"
-         "online_yaw,error_m,online_error_m,features,matched,tracked,rejected\n";
+         "online_yaw,error_m,online_error_m,features,matched,tracked,rejected,gyro_bias_x,"
+         "gyro_bias_y,gyro_bias_z,accel_bias_x,accel_bias_y,accel_bias_z\n";
   for (std::size_t i = 0; i < t.frames.size(); ++i) {
     const vio::ReplayedFrame& f = *t.frames[i];
     csv << f.frame << ',' << f.stamp << ',' << vio::EstimatorStatusName(f.status) << ','
@@ -91,7 +92,10 @@ std::string FramesCsv(const FrameTrajectories& t) {
         << t.online[i].p.y() << ',' << t.online[i].yaw << ','
         << HorizontalError(t.replay[i], t.truth[i]) << ','
         << HorizontalError(t.online[i], t.truth[i]) << ',' << f.features << ',' << f.matched << ','
-        << f.tracked << ',' << f.rejected << '\n';
+        << f.tracked << ',' << f.rejected;
+    for (int k = 0; k < 3; ++k) csv << ',' << f.state.gyro_bias[k];
+    for (int k = 0; k < 3; ++k) csv << ',' << f.state.accel_bias[k];
+    csv << '\n';
   }
   return csv.str();
 }

@@ -331,8 +331,7 @@ void Controller::Navigate() {
     data_.path.yaw_rate *= data_.speed_scale;
     ++faults_.nesm_slowdown;
   }
-  data_.walking =
-      data_.t >= config_.controller.startup_time && !data_.path.finished && data_.pose.valid;
+  data_.walking = data_.t >= config_.stand_time() && !data_.path.finished && data_.pose.valid;
 }
 
 // Perceive: highest r_e, h_e around the body (sec 4.3.1) and the last proprioceptive r_p, h_p.

@@ -149,6 +149,27 @@ TEST_F(ControllerTest, StandsStillBeforeStartup) {
   EXPECT_EQ(c.faults().ik_out_of_reach, 0u);
 }
 
+// Navigating on the visual-inertial odometry the robot stands vio.stand_time first (the
+// window learns the gyro's bias at rest); on any other pose source, and with the odometry only
+// beside the truth (the walk is the ground-truth one), controller.startup_time.
+TEST(StackConfigTest, TheRobotStandsForTheOdometryOnlyWhenItNavigatesOnIt) {
+  StackConfig c;
+  ASSERT_EQ(c.controller.odometry, estimation::OdometrySource::kVio);
+  EXPECT_DOUBLE_EQ(c.stand_time(), c.vio.stand_time);
+  EXPECT_GT(c.vio.stand_time, c.controller.startup_time);
+  c.controller.startup_time = c.vio.stand_time + 2.0;  // the longer of the two
+  EXPECT_DOUBLE_EQ(c.stand_time(), c.vio.stand_time + 2.0);
+  c.controller.startup_time = 1.0;
+  c.controller.vio_beside_truth = true;
+  EXPECT_DOUBLE_EQ(c.stand_time(), 1.0);
+  c.controller.vio_beside_truth = false;
+  for (const auto source :
+       {estimation::OdometrySource::kGroundTruth, estimation::OdometrySource::kLegInertial}) {
+    c.controller.odometry = source;
+    EXPECT_DOUBLE_EQ(c.stand_time(), 1.0);
+  }
+}
+
 TEST_F(ControllerTest, NonFiniteMeasurementIsRejectedAndGoalsHeld) {
   Controller c(config_, model_);
   c.SetPath({{0.0, 0.0}, {5.0, 0.0}});

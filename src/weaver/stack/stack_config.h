@@ -140,6 +140,16 @@ struct StackConfig {
   adaptation::AdaptationConfig adaptation;          ///< sec 4.3.3-4.3.4
   vio::VioConfig vio;                               ///< stereo-visual-inertial-leg odometry
 
+  /// How long the robot stands at the start before it walks [s]: controller.startup_time, and
+  /// navigating on the visual-inertial odometry at least vio.stand_time (its gyro bias learned
+  /// at rest; beside the truth the walk stays the ground-truth one).
+  double stand_time() const {
+    const bool navigates_on_vio =
+        controller.odometry == estimation::OdometrySource::kVio && !controller.vio_beside_truth;
+    return navigates_on_vio && vio.stand_time > controller.startup_time ? vio.stand_time
+                                                                         : controller.startup_time;
+  }
+
   /// The single field list: loading, printing and validation (common/config.h).
   template <class V>
   void VisitFields(V& v) {

@@ -191,6 +191,16 @@ struct VioConfig {
   /// (chosen): on the grass course the robot stalls in the grass while its legs keep stepping,
   /// and legs alone then run metres ahead of the truth (docs/vio.md).
   bool correct_when_blind = true;
+  /// At the start the robot stands at least this long before it walks, so that the window
+  /// learns the gyro's bias at rest, where its camera sees a still scene [s]
+  /// (controller.startup_time is the least stand in every mode). A bias error b turns the yaw
+  /// by b per second wherever the camera goes blind: 1 deg over the 60 s blind bound
+  /// (max_blind_time) is 0.29 mrad/s. Chosen from a measurement on a calibration course
+  /// (scenarios/calibration/flat.yaml, seeds 1-10, a 15 s stand, the bias against the gyro's
+  /// integration over the true attitude; docs/vio.md, "The stand"): the window's yaw-rate bias
+  /// error was at most 1.56 mrad/s after 1 s, 0.48 after 5 s and 0.29 after 8 s, as the
+  /// 3DM-GX3-25's angle random walk (0.03 deg/s/sqrt(Hz)) allows: 0.52 mrad/s/sqrt(T).
+  double stand_time = 8.0;
   /// What carries the navigation pose from one fix to the next. imu (chosen): the window's
   /// velocity at its fix, integrated on with the IMU's bias-corrected samples, as OKVIS's
   /// implementation (Leutenegger et al. 2015) publishes IMU-rate states between frames; over a
@@ -231,6 +241,11 @@ struct VioConfig {
             {"s", {0.001, 60.0}, "time constant of a fix gliding into the pose (chosen)"});
     v.Field("correct_when_blind", correct_when_blind,
             {"-", {}, "frames with too few features correct the pose (chosen)"});
+    v.Field("stand_time", stand_time,
+            {"s",
+             {0.0, 120.0},
+             "stand at least this long at the start, for the window to learn the gyro's bias "
+             "at rest (chosen: measured on a calibration course)"});
     v.Enum("between_frames", between_frames, kBetweenFramesNames,
            "what moves the navigation pose between fixes: imu (the window's velocity carried "
            "on by the IMU, chosen) or legs (the leg-inertial displacement)");
