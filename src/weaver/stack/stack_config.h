@@ -147,7 +147,7 @@ struct StackConfig {
     const bool navigates_on_vio =
         controller.odometry == estimation::OdometrySource::kVio && !controller.vio_beside_truth;
     return navigates_on_vio && vio.stand_time > controller.startup_time ? vio.stand_time
-                                                                         : controller.startup_time;
+                                                                        : controller.startup_time;
   }
 
   /// The single field list: loading, printing and validation (common/config.h).
