@@ -218,6 +218,9 @@ int BenchCommand(const BenchOptions& o) {
   // The overrides apply on top of that (a --set controller.odometry=... replaces it).
   WeaverConfig base;
   base.stack.controller.odometry = estimation::OdometrySource::kVio;
+  // The figures are of a walking robot: the stand in which the odometry learns the gyro's bias
+  // (vio.stand_time) is cut to the controller's startup, as before it existed.
+  base.stack.vio.stand_time = base.stack.controller.startup_time;
   const WeaverConfig config = ApplyWeaverOverrides(base, o.overrides);
   const model::RobotModel model(config.stack.robot, config.camera);
   nlohmann::json j;
