@@ -13,8 +13,9 @@ command -v node > /dev/null || skip "node not found"
 [ -x "${WEAVER_CHROMIUM:-/usr/bin/chromium}" ] || skip "chromium not found: browser tests not run"
 [ -d "$src/web/node_modules/playwright-core" ] || skip "web/node_modules missing (npm ci in web/)"
 
+# A 6 s recording of a walk: the odometry's 8 s stand cut to the 1 s startup.
 "$weaver" run --scenario "$src/tests/data/short_flat.yaml" --mode exteroceptive --seed 2 \
-  --max-time 6 --out "$tmp/run" --no-progress 2> "$tmp/run.log" || { cat "$tmp/run.log"; exit 1; }
+  --max-time 6 --set vio.stand_time=1 --out "$tmp/run" --no-progress 2> "$tmp/run.log" || { cat "$tmp/run.log"; exit 1; }
 "$weaver" view "$tmp/run" --out "$tmp/viewer.html" || exit 1
 cd "$src/web" || exit 1
 WEAVER_RECORDING="$tmp/run/recording.json" node --test test/recording.test.mjs || exit 1
